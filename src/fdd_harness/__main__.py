@@ -1,0 +1,5 @@
+"""``python -m fdd_harness``: the same as the ``fdd-harness`` console script."""
+
+from fdd_harness.cli import main
+
+raise SystemExit(main())

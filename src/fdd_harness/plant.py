@@ -1,0 +1,392 @@
+"""The truth plant: JSBSim flying an aircraft from the project's ``aircraft/`` folder.
+
+This is the only module that imports :mod:`jsbsim`. Everything crossing its boundary is SI
+(metres, seconds, radians, kilograms); feet, knots and slugs stay inside. Every JSBSim
+property used is listed once in :data:`CATALOG` and read at start-up, so a misspelled name
+fails loudly instead of silently creating a new property.
+
+Fault hooks live inside the aircraft's flight control system (see ``aircraft/*/README.md``):
+per surface side a switch to a fault position and an effectiveness gain.
+:meth:`Plant.set_hooks` writes them; :mod:`fdd_harness.faults` decides what to write.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import sys
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from fdd_harness.paths import aircraft_dir
+
+os.environ.setdefault("JSBSIM_DEBUG", "0")  # silences the constructor banner too
+import jsbsim  # noqa: E402
+
+FT_M = 0.3048
+
+#: Surface sides with fault hooks in the FCS, and each side's deflection limit (rad).
+SIDES = ("left-aileron", "right-aileron", "elevator", "rudder")
+LIMIT_RAD = {
+    "aileron": math.radians(15.0),
+    "elevator": math.radians(25.0),
+    "rudder": math.radians(20.0),
+}
+
+#: Every JSBSim property this module touches: our name -> JSBSim name.
+CATALOG: dict[str, str] = {
+    # state
+    "u_fps": "velocities/u-fps",
+    "v_fps": "velocities/v-fps",
+    "w_fps": "velocities/w-fps",
+    "p_rad_s": "velocities/p-rad_sec",
+    "q_rad_s": "velocities/q-rad_sec",
+    "r_rad_s": "velocities/r-rad_sec",
+    "phi_rad": "attitude/phi-rad",
+    "theta_rad": "attitude/theta-rad",
+    "psi_rad": "attitude/psi-rad",
+    "h_sl_ft": "position/h-sl-ft",
+    "h_agl_ft": "position/h-agl-ft",
+    "vt_fps": "velocities/vt-fps",
+    "alpha_rad": "aero/alpha-rad",
+    "beta_rad": "aero/beta-rad",
+    "time_s": "simulation/sim-time-sec",
+    # commands (normalised, as JSBSim's trim writes them)
+    "aileron_cmd_norm": "fcs/aileron-cmd-norm",
+    "elevator_cmd_norm": "fcs/elevator-cmd-norm",
+    "rudder_cmd_norm": "fcs/rudder-cmd-norm",
+    "roll_trim_norm": "fcs/roll-trim-cmd-norm",
+    "pitch_trim_norm": "fcs/pitch-trim-cmd-norm",
+    "yaw_trim_norm": "fcs/yaw-trim-cmd-norm",
+    "throttle_cmd_norm": "fcs/throttle-cmd-norm",
+    "throttle_cmd_norm_1": "fcs/throttle-cmd-norm[1]",
+    # commanded and actual surfaces (rad)
+    "aileron_cmd_rad": "fcs/aileron-cmd-rad",
+    "elevator_cmd_rad": "fcs/elevator-cmd-rad",
+    "rudder_cmd_rad": "fcs/rudder-cmd-rad",
+    "left_aileron_pos_rad": "fcs/left-aileron-pos-rad",
+    "right_aileron_pos_rad": "fcs/right-aileron-pos-rad",
+    "elevator_pos_rad": "fcs/elevator-pos-rad",
+    "rudder_pos_rad": "fcs/rudder-pos-rad",
+    "aileron_eff_rad": "fdd/aileron-eff-rad",
+    "elevator_eff_rad": "fdd/elevator-eff-rad",
+    "rudder_eff_rad": "fdd/rudder-eff-rad",
+    # propulsion and initial conditions
+    "set_running": "propulsion/set-running",
+    "ic_h_sl_ft": "ic/h-sl-ft",
+    "ic_vt_fps": "ic/vt-fps",
+    "ic_gamma_deg": "ic/gamma-deg",
+    "ic_psi_deg": "ic/psi-true-deg",
+    "ic_phi_deg": "ic/phi-deg",
+    "ic_beta_deg": "ic/beta-deg",
+}
+for _side in SIDES:
+    _key = _side.replace("-", "_")
+    CATALOG[f"{_key}_fault_switch"] = f"fdd/{_side}/fault-switch"
+    CATALOG[f"{_key}_fault_pos_rad"] = f"fdd/{_side}/fault-pos-rad"
+    CATALOG[f"{_key}_effectiveness"] = f"fdd/{_side}/effectiveness"
+
+#: Names of the truth vector :meth:`Plant.truth` returns, SI units in the names.
+TRUTH_NAMES = (
+    "u_mps", "v_mps", "w_mps", "p_rad_s", "q_rad_s", "r_rad_s", "phi_rad", "theta_rad",
+    "psi_rad", "altitude_m", "airspeed_mps", "alpha_rad", "beta_rad",
+    "aileron_cmd_rad", "elevator_cmd_rad", "rudder_cmd_rad",
+    "left_aileron_rad", "right_aileron_rad", "aileron_rad", "elevator_rad", "rudder_rad",
+    "aileron_eff_rad", "elevator_eff_rad", "rudder_eff_rad", "throttle",
+)
+TX = {name: i for i, name in enumerate(TRUTH_NAMES)}
+
+
+class PlantError(RuntimeError):
+    """JSBSim refused something (load, initial conditions, a step, a property)."""
+
+
+class TrimError(PlantError):
+    """No trimmed level flight exists (or JSBSim's trim did not converge) at a request."""
+
+
+@dataclass(frozen=True)
+class Trim:
+    """A trimmed level-flight point."""
+
+    airspeed_mps: float
+    altitude_m: float
+    alpha_deg: float
+    theta_deg: float
+    elevator_deg: float
+    aileron_deg: float
+    rudder_deg: float
+    throttle: float
+
+    def as_dict(self) -> dict[str, float]:
+        return {k: round(float(v), 6) for k, v in self.__dict__.items()}
+
+
+@dataclass(frozen=True)
+class Commands:
+    """Total surface and throttle commands (rad, and throttle 0..1)."""
+
+    aileron_rad: float
+    elevator_rad: float
+    rudder_rad: float
+    throttle: float
+
+
+@dataclass(frozen=True)
+class SideHook:
+    """What the FCS fault hooks of one surface side hold for the next step."""
+
+    switch: bool = False
+    position_rad: float = 0.0
+    effectiveness: float = 1.0
+
+
+HEALTHY = SideHook()
+
+
+@dataclass(frozen=True)
+class Envelope:
+    """Limits outside which a run is ended as diverged."""
+
+    airspeed_min_mps: float = 12.0
+    airspeed_max_mps: float = 80.0
+    alpha_max_deg: float = 25.0
+    bank_max_deg: float = 75.0
+    pitch_max_deg: float = 45.0
+    ground_clearance_m: float = 5.0
+
+
+class Plant:
+    """One JSBSim instance flying one aircraft at a fixed sample time.
+
+    Parameters
+    ----------
+    aircraft:
+        Folder name under the project's ``aircraft/`` directory.
+    dt_s:
+        Sample time (s); JSBSim integrates at this step.
+    """
+
+    def __init__(self, aircraft: str = "arcaa_uas", dt_s: float = 0.01,
+                 envelope: Envelope | None = None) -> None:
+        root = aircraft_dir()
+        folder = root / aircraft
+        if not (folder / f"{aircraft}.xml").is_file():
+            known = sorted(p.name for p in root.iterdir() if (p / f"{p.name}.xml").is_file())
+            raise PlantError(f"aircraft {aircraft!r}: no {folder / (aircraft + '.xml')}; "
+                             f"known aircraft: {', '.join(known) or 'none'}")
+        if not dt_s > 0:
+            raise PlantError(f"dt_s = {dt_s!r}: expected a positive sample time")
+        self.aircraft = aircraft
+        self.dt_s = float(dt_s)
+        self.envelope = envelope or Envelope()
+        self._fdm = jsbsim.FGFDMExec(str(root.parent), None)
+        self._fdm.set_debug_level(0)
+        self._fdm.set_aircraft_path(str(root))
+        engines = folder / "Engines"
+        self._fdm.set_engine_path(str(engines if engines.is_dir() else root.parent / "engine"))
+        self._fdm.set_systems_path(str(folder / "Systems"))
+        if not self._fdm.load_model(aircraft):
+            raise PlantError(f"JSBSim could not load aircraft {aircraft!r} from {folder}")
+        self._fdm.set_dt(self.dt_s)
+        self._nodes = self._bind(CATALOG)
+        self._trim: Trim | None = None
+
+    # -- properties ---------------------------------------------------------------------
+    def _bind(self, catalog: dict[str, str]) -> dict[str, object]:
+        manager = self._fdm.get_property_manager()
+        nodes = {}
+        for key, prop in catalog.items():
+            node = manager.get_node(prop, False)
+            if node is None:
+                raise PlantError(f"aircraft {self.aircraft!r} has no JSBSim property {prop!r} "
+                                 f"(catalog entry {key!r}): check the aircraft file")
+            nodes[key] = node
+        return nodes
+
+    def get(self, key: str) -> float:
+        """Read one catalog property (JSBSim units)."""
+        try:
+            node = self._nodes[key]
+        except KeyError:
+            raise PlantError(f"{key!r} is not in the plant's property catalog") from None
+        return node.get_double_value()
+
+    def _set(self, key: str, value: float) -> None:
+        self._nodes[key].set_double_value(float(value))
+
+    def read_property(self, name: str) -> float:
+        """Read any JSBSim property by its JSBSim name; unknown names raise PlantError."""
+        node = self._fdm.get_property_manager().get_node(name, False)
+        if node is None:
+            raise PlantError(f"no JSBSim property {name!r} on aircraft {self.aircraft!r}")
+        return node.get_double_value()
+
+    def inertia_kgm2(self) -> np.ndarray:
+        """The inertia tensor JSBSim integrates with (kg m^2)."""
+        slug_ft2 = 14.593903 * FT_M**2
+        with warnings.catch_warnings():  # jsbsim hands back a numpy.matrix
+            warnings.simplefilter("ignore", PendingDeprecationWarning)
+            j = np.array(self._fdm.get_mass_balance().get_J(), dtype=float)
+        return j * slug_ft2
+
+    # -- trim ---------------------------------------------------------------------------
+    def trim(self, airspeed_mps: float, altitude_m: float) -> Trim:
+        """Trim wings-level, straight and level flight; raises :class:`TrimError`."""
+        if not (airspeed_mps > 0 and altitude_m > 0):
+            raise TrimError(f"airspeed {airspeed_mps!r} m/s, altitude {altitude_m!r} m: "
+                            "expected both positive")
+        self._set("ic_h_sl_ft", altitude_m / FT_M)
+        self._set("ic_vt_fps", airspeed_mps / FT_M)
+        for key in ("ic_gamma_deg", "ic_psi_deg", "ic_phi_deg", "ic_beta_deg"):
+            self._set(key, 0.0)
+        self.clear_faults()
+        for key in ("aileron_cmd_norm", "elevator_cmd_norm", "rudder_cmd_norm",
+                    "roll_trim_norm", "pitch_trim_norm", "yaw_trim_norm"):
+            self._set(key, 0.0)
+        if not self._fdm.run_ic():
+            raise PlantError(f"JSBSim rejected the initial conditions {airspeed_mps} m/s, "
+                             f"{altitude_m} m")
+        # Electric start-up that converges (aircraft-notes.md): running, throttle > 0,
+        # one frame, then the trim.
+        self._set("set_running", -1)
+        self._set("throttle_cmd_norm", 0.3)
+        self._set("throttle_cmd_norm_1", 0.3)
+        if not self._fdm.run():
+            raise PlantError("JSBSim failed its first frame")
+        try:
+            with _quiet_stdout():  # JSBSim's trim prints its complaints on C stdout
+                self._fdm.do_trim(1)
+        except Exception as exc:  # jsbsim raises TrimFailureError (a RuntimeError)
+            raise TrimError(f"no level-flight trim for {self.aircraft} at "
+                            f"{airspeed_mps} m/s, {altitude_m} m: {exc}") from None
+        vt = self.get("vt_fps") * FT_M
+        alpha = math.degrees(self.get("alpha_rad"))
+        throttle = self.get("throttle_cmd_norm")
+        if (abs(vt - airspeed_mps) > 0.05 or not 0.0 < throttle < 1.0
+                or abs(alpha) > self.envelope.alpha_max_deg):
+            raise TrimError(f"no level-flight trim for {self.aircraft} at {airspeed_mps} m/s, "
+                            f"{altitude_m} m (got {vt:.2f} m/s, alpha {alpha:.1f} deg, "
+                            f"throttle {throttle:.3f})")
+        # Fold the trim into plain commands: the autopilot writes totals from now on.
+        elev = self.get("elevator_cmd_rad")
+        ail = self.get("aileron_cmd_rad")
+        rud = self.get("rudder_cmd_rad")
+        for key in ("roll_trim_norm", "pitch_trim_norm", "yaw_trim_norm"):
+            self._set(key, 0.0)
+        self._write_commands(Commands(ail, elev, rud, throttle))
+        self._trim = Trim(
+            airspeed_mps=vt, altitude_m=self.get("h_sl_ft") * FT_M, alpha_deg=alpha,
+            theta_deg=math.degrees(self.get("theta_rad")), elevator_deg=math.degrees(elev),
+            aileron_deg=math.degrees(ail), rudder_deg=math.degrees(rud), throttle=throttle)
+        return self._trim
+
+    # -- stepping -----------------------------------------------------------------------
+    def _write_commands(self, cmd: Commands) -> None:
+        self._set("aileron_cmd_norm", cmd.aileron_rad / LIMIT_RAD["aileron"])
+        self._set("elevator_cmd_norm", cmd.elevator_rad / LIMIT_RAD["elevator"])
+        self._set("rudder_cmd_norm", cmd.rudder_rad / LIMIT_RAD["rudder"])
+        throttle = min(max(cmd.throttle, 0.0), 1.0)
+        self._set("throttle_cmd_norm", throttle)
+        self._set("throttle_cmd_norm_1", throttle)
+
+    def set_hooks(self, hooks: dict[str, SideHook]) -> None:
+        """Write the FCS fault hooks of the named sides (others are left as they are)."""
+        for side, hook in hooks.items():
+            key = side.replace("-", "_")
+            self._set(f"{key}_fault_switch", 1.0 if hook.switch else 0.0)
+            self._set(f"{key}_fault_pos_rad", hook.position_rad)
+            self._set(f"{key}_effectiveness", hook.effectiveness)
+
+    def clear_faults(self) -> None:
+        self.set_hooks({side: HEALTHY for side in SIDES})
+
+    def step(self, cmd: Commands) -> str:
+        """Apply commands, advance one sample; return ``"ok"`` or why the run must end."""
+        self._write_commands(cmd)
+        if not self._fdm.run():
+            return "jsbsim stopped"
+        return self.check_envelope()
+
+    def check_envelope(self) -> str:
+        env = self.envelope
+        vt = self.get("vt_fps") * FT_M
+        if not math.isfinite(vt):
+            return "diverged: non-finite state"
+        if self.get("h_agl_ft") * FT_M < env.ground_clearance_m:
+            return "ground: the aircraft reached the ground"
+        if not env.airspeed_min_mps <= vt <= env.airspeed_max_mps:
+            return f"envelope: airspeed {vt:.1f} m/s outside " \
+                   f"[{env.airspeed_min_mps}, {env.airspeed_max_mps}]"
+        alpha = math.degrees(self.get("alpha_rad"))
+        if abs(alpha) > env.alpha_max_deg:
+            return f"envelope: alpha {alpha:.1f} deg beyond +-{env.alpha_max_deg}"
+        phi = math.degrees(self.get("phi_rad"))
+        if abs(phi) > env.bank_max_deg:
+            return f"envelope: bank {phi:.1f} deg beyond +-{env.bank_max_deg}"
+        theta = math.degrees(self.get("theta_rad"))
+        if abs(theta) > env.pitch_max_deg:
+            return f"envelope: pitch {theta:.1f} deg beyond +-{env.pitch_max_deg}"
+        return "ok"
+
+    def truth(self, out: np.ndarray | None = None) -> np.ndarray:
+        """The true state and surfaces, SI, in :data:`TRUTH_NAMES` order."""
+        g = self.get
+        if out is None:
+            out = np.empty(len(TRUTH_NAMES))
+        out[0] = g("u_fps") * FT_M
+        out[1] = g("v_fps") * FT_M
+        out[2] = g("w_fps") * FT_M
+        out[3] = g("p_rad_s")
+        out[4] = g("q_rad_s")
+        out[5] = g("r_rad_s")
+        out[6] = g("phi_rad")
+        out[7] = g("theta_rad")
+        out[8] = g("psi_rad")
+        out[9] = g("h_sl_ft") * FT_M
+        out[10] = g("vt_fps") * FT_M
+        out[11] = g("alpha_rad")
+        out[12] = g("beta_rad")
+        out[13] = g("aileron_cmd_rad")
+        out[14] = g("elevator_cmd_rad")
+        out[15] = g("rudder_cmd_rad")
+        left = g("left_aileron_pos_rad")
+        right = g("right_aileron_pos_rad")
+        out[16] = left
+        out[17] = right
+        out[18] = 0.5 * (left + right)
+        out[19] = g("elevator_pos_rad")
+        out[20] = g("rudder_pos_rad")
+        out[21] = g("aileron_eff_rad")
+        out[22] = g("elevator_eff_rad")
+        out[23] = g("rudder_eff_rad")
+        out[24] = g("throttle_cmd_norm")
+        return out
+
+    @property
+    def trimmed(self) -> Trim:
+        if self._trim is None:
+            raise PlantError("the plant has not been trimmed")
+        return self._trim
+
+
+@contextlib.contextmanager
+def _quiet_stdout():
+    """Send file descriptor 1 to /dev/null for the duration (C++ output included)."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 1)
+        yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+        os.close(devnull)
+
+
+def jsbsim_version() -> str:
+    return str(getattr(jsbsim, "__version__", "unknown"))

@@ -1,0 +1,51 @@
+"""Noisy onboard sensors: the 8 estimated states plus airspeed, alpha, beta and altitude.
+
+Gaussian white noise, one standard deviation per group, drawn from a passed-in
+``numpy.random.Generator`` so the same seed gives the same data.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from fdd_harness.plant import TX
+
+#: Measurement vector order; the first 8 are the estimator's states (method.md section 1).
+MEAS_NAMES = ("u_mps", "v_mps", "w_mps", "p_rad_s", "q_rad_s", "r_rad_s", "phi_rad",
+              "theta_rad", "airspeed_mps", "alpha_rad", "beta_rad", "altitude_m")
+MX = {name: i for i, name in enumerate(MEAS_NAMES)}
+_TRUTH_INDEX = np.array([TX[n] for n in MEAS_NAMES])
+
+
+@dataclass(frozen=True)
+class NoiseStd:
+    """Noise standard deviations, per group, in user units."""
+
+    velocity_mps: float
+    angle_deg: float
+    rate_dps: float
+    airspeed_mps: float | None = None  # default: velocity_mps
+    altitude_m: float = 0.5
+
+    def vector(self) -> np.ndarray:
+        """Std per measurement, SI (rad, rad/s), in :data:`MEAS_NAMES` order."""
+        ang = math.radians(self.angle_deg)
+        rate = math.radians(self.rate_dps)
+        vel = self.velocity_mps
+        air = vel if self.airspeed_mps is None else self.airspeed_mps
+        return np.array([vel, vel, vel, rate, rate, rate, ang, ang, air, ang, ang,
+                         self.altitude_m])
+
+
+class Sensors:
+    def __init__(self, noise: NoiseStd, rng: np.random.Generator) -> None:
+        self.noise = noise
+        self.std = noise.vector()
+        self.rng = rng
+
+    def measure(self, truth: np.ndarray) -> np.ndarray:
+        """One measurement vector from one truth vector."""
+        return truth[_TRUTH_INDEX] + self.std * self.rng.standard_normal(len(MEAS_NAMES))

@@ -1,0 +1,80 @@
+"""Our compiled bank against a bank of three filterpy UKFs on the same model and data, in
+one process. Prints, as its last line, one JSON object
+``{"bank_steps_per_s": ..., "filterpy_bank_steps_per_s": ..., "ratio": ...}``.
+Run: ``.venv/bin/python benchmarks/bank.py``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+
+import numpy as np
+from filterpy.kalman import MerweScaledSigmaPoints, UnscentedKalmanFilter
+
+from fdd_harness.bank import BankConfig, initial_states, run_bank
+from fdd_harness.bank_kernel import NMAX
+from fdd_harness.faults import Fault
+from fdd_harness.flight import fly
+from fdd_harness.model import N_STATES as M
+from fdd_harness.model import ModelParams, step_into
+from fdd_harness.plant import Plant
+from fdd_harness.sensors import NoiseStd
+
+
+def filterpy_bank(meas, cmd, params, dt, cfg, n_steps):
+    """Three filterpy UKFs wired as our bank (classifier left out: it costs little)."""
+    Q, P0, R = cfg.Q(), cfg.P0(), cfg.R()
+    x0 = initial_states(meas, cmd)
+    xdot, out = np.empty(NMAX), np.empty(NMAX)
+    filters = []
+    for kind, dim in ((0, M), (1, NMAX), (2, NMAX)):
+        def fx(s, dt, c, other, kind=kind):
+            da, de = (c[0], c[1]) if kind == 0 else ((s[M], other) if kind == 1
+                                                     else (other, s[M]))
+            step_into(s, da, de, c[2], c[3], params, dt, xdot, out)
+            return np.r_[out[:M], s[M:]]
+        kf = UnscentedKalmanFilter(dim, M, dt, hx=lambda s: s[:M], fx=fx,
+                                   points=MerweScaledSigmaPoints(dim, cfg.sigma_alpha,
+                                                                 cfg.sigma_beta,
+                                                                 cfg.sigma_kappa))
+        kf.x = x0[kind, :dim].copy()
+        kf.P = P0[kind, :dim, :dim].copy()
+        kf.Q = Q[kind, :dim, :dim]
+        kf.R = R
+        filters.append(kf)
+    for k in range(1, n_steps):
+        others = (0.0, filters[2].x[M], filters[1].x[M])
+        for kf, other in zip(filters, others, strict=True):
+            kf.predict(c=cmd[k], other=other)
+            kf.update(meas[k, :M])
+
+
+def main() -> dict:
+    plant = Plant()
+    rec = fly(plant, airspeed_mps=30.0, altitude_m=300.0, duration_s=150.0, targets=None,
+              gains=None, faults=[Fault("aileron", "floating", 30.0, 40.0,
+                                        amplitude_rad=math.radians(7.0))],
+              noise=NoiseStd(0.02, 0.02, 0.02), seed_sequence=np.random.SeedSequence(0))
+    params = ModelParams.load().vector()
+    cfg = BankConfig()
+    run_bank(rec.meas[:50], rec.cmd[:50], params, 0.01, cfg)  # load the compiled code
+    best = math.inf
+    for _ in range(3):
+        t0 = time.perf_counter()
+        run_bank(rec.meas, rec.cmd, params, 0.01, cfg)
+        best = min(best, time.perf_counter() - t0)
+    ours = (rec.n - 1) / best
+    n_ref = 1500
+    t0 = time.perf_counter()
+    filterpy_bank(rec.meas, rec.cmd, params, 0.01, cfg, n_ref)
+    ref = (n_ref - 1) / (time.perf_counter() - t0)
+    out = {"bank_steps_per_s": round(ours), "filterpy_bank_steps_per_s": round(ref),
+           "ratio": round(ours / ref, 1)}
+    print(json.dumps(out))
+    return out
+
+
+if __name__ == "__main__":
+    main()

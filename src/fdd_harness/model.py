@@ -1,0 +1,196 @@
+"""The estimator's own 6-DOF model ``f(x, u, params, dt_s) -> x_next`` (method.md section 1).
+
+Euler-integrated rigid-body equations in body axes for the 8 states
+``x = [u, v, w, p, q, r, phi, theta]`` (m/s, rad/s, rad), with aerodynamic forces and
+moments linear in alpha, beta, rates and surfaces (Beard and McLain form), thrust from
+throttle and airspeed, and gravity. Inputs ``u = [da, de, dr, throttle]`` (rad, 0..1).
+
+Parameters come from the model's own file (``data/estimator_aerosonde.yaml``), never from
+the JSBSim aircraft; docs/estimator.md lists every way the two differ. The functions are
+compiled with numba (``cache=True``) and called from the filter kernels; calling them from
+Python works too.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from importlib import resources
+from pathlib import Path
+
+import numba
+import numpy as np
+import yaml
+
+STATE_NAMES = ("u_mps", "v_mps", "w_mps", "p_rad_s", "q_rad_s", "r_rad_s", "phi_rad",
+               "theta_rad")
+SX = {name: i for i, name in enumerate(STATE_NAMES)}
+INPUT_NAMES = ("aileron_rad", "elevator_rad", "rudder_rad", "throttle")
+N_STATES = 8
+
+
+@dataclass(frozen=True)
+class ModelParams:
+    """The onboard model's parameters (SI, per radian)."""
+
+    mass_kg: float
+    jx_kgm2: float
+    jy_kgm2: float
+    jz_kgm2: float
+    jxz_kgm2: float
+    wing_area_m2: float
+    span_m: float
+    chord_m: float
+    rho_kgm3: float
+    gravity_mps2: float
+    CL0: float
+    CLalpha: float
+    CLq: float
+    CLde: float
+    CDp: float
+    CDde: float
+    oswald_e: float
+    CY0: float
+    CYbeta: float
+    CYp: float
+    CYr: float
+    CYda: float
+    CYdr: float
+    Cl0: float
+    Clbeta: float
+    Clp: float
+    Clr: float
+    Clda: float
+    Cldr: float
+    Cm0: float
+    Cmalpha: float
+    Cmq: float
+    Cmde: float
+    Cn0: float
+    Cnbeta: float
+    Cnp: float
+    Cnr: float
+    Cnda: float
+    Cndr: float
+    max_power_w: float
+    propulsive_efficiency: float
+    thrust_min_airspeed_mps: float
+
+    @classmethod
+    def load(cls, path: str | Path | None = None) -> ModelParams:
+        """Read a parameter file (default: the bundled Aerosonde model)."""
+        if path is None:
+            text = resources.files("fdd_harness.data").joinpath(
+                "estimator_aerosonde.yaml").read_text()
+            where = "estimator_aerosonde.yaml"
+        else:
+            text = Path(path).read_text()
+            where = str(path)
+        data = yaml.safe_load(text)
+        names = [f.name for f in fields(cls)]
+        missing = [n for n in names if n not in data]
+        extra = [k for k in data if k not in names]
+        if missing or extra:
+            raise ValueError(f"{where}: missing {missing}, unknown {extra}")
+        return cls(**{n: float(data[n]) for n in names})
+
+    def vector(self) -> np.ndarray:
+        """Packed for the compiled kernels (order of :data:`PARAM_NAMES`), with derived
+        inertia constants appended."""
+        base = [getattr(self, n) for n in PARAM_NAMES]
+        jx, jy, jz, jxz = self.jx_kgm2, self.jy_kgm2, self.jz_kgm2, self.jxz_kgm2
+        gam = jx * jz - jxz**2
+        derived = [
+            jxz * (jx - jy + jz) / gam,  # G1
+            (jz * (jz - jy) + jxz**2) / gam,  # G2
+            jz / gam,  # G3
+            jxz / gam,  # G4
+            (jz - jx) / jy,  # G5
+            jxz / jy,  # G6
+            ((jx - jy) * jx + jxz**2) / gam,  # G7
+            jx / gam,  # G8
+            math.pi * self.oswald_e * self.span_m**2 / self.wing_area_m2,  # pi e AR
+        ]
+        return np.array(base + derived, dtype=np.float64)
+
+
+PARAM_NAMES = tuple(f.name for f in fields(ModelParams))
+_P = {name: i for i, name in enumerate(PARAM_NAMES)}
+_N = len(PARAM_NAMES)
+(I_MASS, I_JY, I_S, I_B, I_C, I_RHO, I_G, I_CL0, I_CLA, I_CLQ, I_CLDE, I_CDP, I_CDDE,
+ I_CY0, I_CYB, I_CYP, I_CYR, I_CYDA, I_CYDR, I_CL0R, I_CLB, I_CLP, I_CLR, I_CLDA, I_CLDR,
+ I_CM0, I_CMA, I_CMQ, I_CMDE, I_CN0, I_CNB, I_CNP, I_CNR, I_CNDA, I_CNDR, I_PMAX, I_ETA,
+ I_VMIN) = (_P[n] for n in (
+    "mass_kg", "jy_kgm2", "wing_area_m2", "span_m", "chord_m", "rho_kgm3", "gravity_mps2",
+    "CL0", "CLalpha", "CLq", "CLde", "CDp", "CDde", "CY0", "CYbeta", "CYp", "CYr", "CYda",
+    "CYdr", "Cl0", "Clbeta", "Clp", "Clr", "Clda", "Cldr", "Cm0", "Cmalpha", "Cmq", "Cmde",
+    "Cn0", "Cnbeta", "Cnp", "Cnr", "Cnda", "Cndr", "max_power_w", "propulsive_efficiency",
+    "thrust_min_airspeed_mps"))
+I_G1, I_G2, I_G3, I_G4, I_G5, I_G6, I_G7, I_G8, I_PIEAR = range(_N, _N + 9)
+
+
+@numba.njit(cache=True, fastmath=False)
+def derivatives(x, da, de, dr, throttle, prm, out):
+    """State derivative of the 8-state model into ``out`` (no allocation)."""
+    u, v, w, p, q, r, phi, theta = x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7]
+    va = math.sqrt(u * u + v * v + w * w)
+    if va < 1.0:
+        va = 1.0
+    alpha = math.atan2(w, u)
+    sb = v / va
+    if sb > 1.0:
+        sb = 1.0
+    elif sb < -1.0:
+        sb = -1.0
+    beta = math.asin(sb)
+    qbar_s = 0.5 * prm[I_RHO] * va * va * prm[I_S]
+    b2v = prm[I_B] / (2.0 * va)
+    c2v = prm[I_C] / (2.0 * va)
+    cl_alpha = prm[I_CL0] + prm[I_CLA] * alpha
+    cl = cl_alpha + prm[I_CLQ] * c2v * q + prm[I_CLDE] * de
+    cd = prm[I_CDP] + cl_alpha * cl_alpha / prm[I_PIEAR] + prm[I_CDDE] * abs(de)
+    ca, sa = math.cos(alpha), math.sin(alpha)
+    fx = qbar_s * (-cd * ca + cl * sa)
+    fz = qbar_s * (-cd * sa - cl * ca)
+    fy = qbar_s * (prm[I_CY0] + prm[I_CYB] * beta + prm[I_CYP] * b2v * p
+                   + prm[I_CYR] * b2v * r + prm[I_CYDA] * da + prm[I_CYDR] * dr)
+    vt = va if va > prm[I_VMIN] else prm[I_VMIN]
+    thrust = prm[I_ETA] * throttle * prm[I_PMAX] / vt
+    roll = qbar_s * prm[I_B] * (prm[I_CL0R] + prm[I_CLB] * beta + prm[I_CLP] * b2v * p
+                                + prm[I_CLR] * b2v * r + prm[I_CLDA] * da + prm[I_CLDR] * dr)
+    pitch = qbar_s * prm[I_C] * (prm[I_CM0] + prm[I_CMA] * alpha + prm[I_CMQ] * c2v * q
+                                 + prm[I_CMDE] * de)
+    yaw = qbar_s * prm[I_B] * (prm[I_CN0] + prm[I_CNB] * beta + prm[I_CNP] * b2v * p
+                               + prm[I_CNR] * b2v * r + prm[I_CNDA] * da + prm[I_CNDR] * dr)
+    m = prm[I_MASS]
+    g = prm[I_G]
+    sphi, cphi = math.sin(phi), math.cos(phi)
+    sth, cth = math.sin(theta), math.cos(theta)
+    out[0] = r * v - q * w - g * sth + (fx + thrust) / m
+    out[1] = p * w - r * u + g * cth * sphi + fy / m
+    out[2] = q * u - p * v + g * cth * cphi + fz / m
+    out[3] = (prm[I_G1] * p * q - prm[I_G2] * q * r + prm[I_G3] * roll + prm[I_G4] * yaw)
+    out[4] = (prm[I_G5] * p * r - prm[I_G6] * (p * p - r * r) + pitch / prm[I_JY])
+    out[5] = (prm[I_G7] * p * q - prm[I_G1] * q * r + prm[I_G4] * roll + prm[I_G8] * yaw)
+    out[6] = p + (q * sphi + r * cphi) * sth / cth
+    out[7] = q * cphi - r * sphi
+
+
+@numba.njit(cache=True)
+def step_into(x, da, de, dr, throttle, prm, dt_s, xdot, out):
+    """One Euler step of the first 8 entries of ``x`` into ``out`` (no allocation)."""
+    derivatives(x, da, de, dr, throttle, prm, xdot)
+    for i in range(N_STATES):
+        out[i] = x[i] + dt_s * xdot[i]
+
+
+def f(x: np.ndarray, u: np.ndarray, params: np.ndarray, dt_s: float) -> np.ndarray:
+    """``x_next = f(x, u, params, dt_s)``: one Euler step of the 8-state model.
+
+    ``params`` is :meth:`ModelParams.vector`; ``u = [da, de, dr, throttle]``.
+    """
+    x = np.asarray(x, dtype=np.float64)
+    out = np.empty(N_STATES)
+    step_into(x, float(u[0]), float(u[1]), float(u[2]), float(u[3]), params, float(dt_s),
+              np.empty(N_STATES), out)
+    return out

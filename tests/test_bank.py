@@ -1,0 +1,119 @@
+"""The MMAE bank: compiled against reference, and estimator-only runs on the model's own data."""
+
+import math
+
+import numpy as np
+import pytest
+
+from fdd_harness.bank import BankConfig, run_bank, run_reference
+from fdd_harness.faults import Fault
+from fdd_harness.flight import fly
+from fdd_harness.model import ModelParams, f
+from fdd_harness.plant import TX
+from fdd_harness.sensors import NoiseStd
+
+PARAMS = ModelParams.load().vector()
+DT = 0.01
+
+
+def own_model_flight(n, aileron_offset_rad=0.0, start=100, seed=0, noise=0.02):
+    """Data from the estimator's own model: gentle commanded manoeuvres, the aileron
+    optionally stuck ``aileron_offset_rad`` off its command from step ``start``."""
+    rng = np.random.default_rng(seed)
+    x = np.array([29.978, 0.0, 1.135, 0.0, 0.0, 0.0, 0.0, 0.0379])
+    de_trim = 0.0315
+    meas = np.empty((n, 8))
+    cmd = np.empty((n, 4))
+    cmd[0] = (0.0, de_trim, 0.0, 0.095)
+    std = np.array([noise] * 3 + [math.radians(noise)] * 5)
+    meas[0] = x + std * rng.standard_normal(8)
+    stuck = None
+    for k in range(1, n):
+        # a roll and pitch autopilot on the true state keeps the model near trim
+        da = -0.2 * x[6] - 0.2 * x[3] + 0.01 * math.sin(k * DT * 1.3)
+        de = de_trim + 0.8 * (x[7] - 0.0379) + 0.12 * x[4]
+        c = np.array([da, de, 0.3 * x[5], 0.095])
+        actual = c.copy()
+        if aileron_offset_rad and k >= start:
+            if stuck is None:  # stuck 3 deg off the command it had at onset
+                stuck = cmd[start - 1, 0] + aileron_offset_rad
+            actual[0] = stuck
+        x = f(x, actual, PARAMS, DT)
+        cmd[k] = c
+        meas[k] = x + std * rng.standard_normal(8)
+    return meas, cmd
+
+
+def test_compiled_bank_equals_the_reference_path(plant):
+    rec = fly(plant, airspeed_mps=30.0, altitude_m=300.0, duration_s=8.0, targets=None,
+              gains=None, faults=[Fault("aileron", "floating", 2.0, 6.0,
+                                        amplitude_rad=math.radians(7.0))],
+              noise=NoiseStd(0.02, 0.02, 0.02), seed_sequence=np.random.SeedSequence(2))
+    for cfg in (BankConfig(), BankConfig(use_alpha_term=True, maf_window=5)):
+        fast = run_bank(rec.meas, rec.cmd, PARAMS, DT, cfg)
+        ref = run_reference(rec.meas, rec.cmd, PARAMS, DT, cfg)
+        assert fast.failed_at == ref.failed_at == 0
+        np.testing.assert_allclose(fast.states, ref.states, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(fast.raw, ref.raw, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(fast.filtered, ref.filtered, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(fast.decided, ref.decided, rtol=0, atol=1e-9)
+        np.testing.assert_array_equal(fast.declared, ref.declared)
+        np.testing.assert_allclose(fast.fused, ref.fused, rtol=0, atol=1e-9)
+        assert fast.declared.max() > 0  # the compared runs do reach a declaration
+
+
+def test_own_model_aileron_stuck_3_deg_off_is_declared_aileron():
+    meas, cmd = own_model_flight(1500, aileron_offset_rad=math.radians(3.0), start=500)
+    res = run_bank(meas, cmd, PARAMS, DT, BankConfig())
+    assert res.failed_at == 0
+    assert res.declared[:500].max() == 0
+    after = res.declared[600:]
+    assert (after == 1).mean() > 0.95
+    assert not (after == 2).any()
+    est_err = res.aileron_est_rad[700:] - (cmd[499, 0] + math.radians(3.0))
+    assert np.abs(est_err).max() < math.radians(0.5)
+
+
+def test_own_model_no_fault_declares_nothing():
+    meas, cmd = own_model_flight(3000, seed=3)
+    res = run_bank(meas, cmd, PARAMS, DT, BankConfig())
+    assert res.declared.max() == 0
+    assert res.filtered[:, 0].min() > 0.5
+    assert res.repair_counts == [0, 0, 0]
+
+
+def test_bank_probabilities_are_distributions(plant):
+    meas, cmd = own_model_flight(800, aileron_offset_rad=math.radians(3.0), start=300)
+    res = run_bank(meas, cmd, PARAMS, DT, BankConfig())
+    np.testing.assert_allclose(res.raw.sum(axis=1), 1.0, atol=1e-12)
+    np.testing.assert_allclose(res.filtered.sum(axis=1), 1.0, atol=1e-12)
+    assert res.raw.min() >= 0.001 - 1e-15
+
+
+def test_model_mismatch_is_real_but_small_next_to_a_3_deg_fault(plant):
+    rec = fly(plant, airspeed_mps=30.0, altitude_m=300.0, duration_s=20.0, targets=None,
+              gains=None, faults=[Fault("aileron", "floating", 5.0, 15.0,
+                                        amplitude_rad=math.radians(7.0))],
+              noise=NoiseStd(0.02, 0.02, 0.02), seed_sequence=np.random.SeedSequence(4))
+    X = rec.truth[:, :8]
+    err, effect = [], []
+    for k in range(1, rec.n):
+        u = np.array([rec.truth[k - 1, TX["aileron_eff_rad"]],
+                      rec.truth[k - 1, TX["elevator_eff_rad"]],
+                      rec.truth[k - 1, TX["rudder_eff_rad"]], rec.cmd[k, 3]])
+        pred = f(X[k - 1], u, PARAMS, DT)
+        err.append(X[k] - pred)
+        for i in (0, 1):
+            u3 = u.copy()
+            u3[i] += math.radians(3.0)
+            effect.append(np.abs(f(X[k - 1], u3, PARAMS, DT) - pred))
+    rms = np.sqrt(np.mean(np.square(err), axis=0))
+    assert rms[:6].max() > 1e-5  # the two models do differ
+    fx = np.array(effect).reshape(-1, 2, 8).mean(axis=0)
+    assert rms[3] < 0.05 * fx[0, 3]  # roll rate: aileron effect 20x the mismatch
+    assert rms[4] < 0.05 * fx[1, 4]  # pitch rate: elevator effect 20x the mismatch
+
+
+def test_shape_errors_are_clear():
+    with pytest.raises(ValueError, match=r"cmd: expected \(10, 4\)"):
+        run_bank(np.zeros((10, 8)), np.zeros((9, 4)), PARAMS, DT, BankConfig())

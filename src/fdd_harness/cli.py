@@ -27,6 +27,80 @@ def _cmd_trim(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from fdd_harness.scenario import ScenarioError, load_scenario
+
+    bad = 0
+    for path in args.files:
+        try:
+            load_scenario(path)
+        except ScenarioError as exc:
+            bad += 1
+            for line in exc.errors:
+                print(line, file=sys.stderr)
+    if bad:
+        return 2
+    print("ok")
+    return 0
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from fdd_harness.record import write_csv, write_json
+    from fdd_harness.scenario import ScenarioError, load_scenario
+
+    try:
+        scn = load_scenario(args.file)
+    except ScenarioError as exc:
+        for line in exc.errors:
+            print(line, file=sys.stderr)
+        return 2
+    from fdd_harness.simulate import run_scenario
+
+    out = Path(args.out)
+    outcome = run_scenario(scn, seed=args.seed, scenario_file=str(args.file))
+    out.mkdir(parents=True, exist_ok=True)
+    if outcome.frame is not None:
+        write_csv(out / "timeseries.csv", outcome.frame)
+    write_json(out / "summary.json", outcome.summary)
+    if outcome.frame is not None and not args.no_plots:
+        from fdd_harness.report import run_plots
+
+        run_plots(out)
+    s = outcome.summary
+    print(f"{s['scenario']}: {s['status']}" + (f" ({s['reason']})" if "reason" in s else ""))
+    for f in s.get("faults", []):
+        delay = "not detected" if f["delay_s"] is None else \
+            f"isolated as {f['isolated_as']} after {f['delay_s']:.2f} s"
+        rms = "" if f["estimate_rms_deg"] is None else f", estimate RMS {f['estimate_rms_deg']:.3f} deg"
+        print(f"  {f['surface']} {f['kind']} [{f['start_s']:g}, {f['end_s']:g}] s: {delay}{rms}")
+    print(f"  false alarms: {len(s.get('false_alarms', []))}")
+    print(f"report: {out.resolve()}")
+    return 0 if outcome.ok else 1
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    out = Path(args.dir)
+    if (out / "runs.csv").is_file():
+        from fdd_harness.sweep_report import sweep_plots
+
+        written = sweep_plots(out)
+    elif (out / "timeseries.csv").is_file() and (out / "summary.json").is_file():
+        from fdd_harness.report import run_plots
+
+        written = run_plots(out)
+    else:
+        print(f"fdd-harness report: {out}: no timeseries.csv + summary.json (a run) or "
+              "runs.csv (a sweep) there", file=sys.stderr)
+        return 2
+    for p in written:
+        print(p)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="fdd-harness", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=_version())
@@ -37,6 +111,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--airspeed-mps", type=float, required=True)
     p.add_argument("--altitude-m", type=float, required=True)
     p.set_defaults(func=_cmd_trim)
+
+    p = sub.add_parser("validate", help="check scenario files; print ok or every error")
+    p.add_argument("files", nargs="+", metavar="FILE")
+    p.set_defaults(func=_cmd_validate)
+
+    p = sub.add_parser("run", help="run one scenario: CSV, JSON summary and plots")
+    p.add_argument("file", metavar="FILE")
+    p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("--seed", type=int, default=None, help="override the scenario's seed")
+    p.add_argument("--no-plots", action="store_true")
+    p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("report", help="redraw the plots of a run or a sweep from its files")
+    p.add_argument("dir", metavar="DIR")
+    p.set_defaults(func=_cmd_report)
     return parser
 
 

@@ -1,0 +1,86 @@
+"""Scoring one run: detection, isolation, delay, estimate accuracy and false alarms
+(the scenario issue's definitions; capacity factor as method.md section 8 explains)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from fdd_harness.classifier import MODES
+from fdd_harness.faults import CHANNEL
+
+DETECTION_GRACE_S = 2.0  # a window counts until end_s + 2 s
+
+
+@dataclass(frozen=True)
+class Interval:
+    mode: str
+    start_s: float
+    end_s: float
+
+
+def declaration_intervals(t_s: np.ndarray, declared: np.ndarray) -> list[Interval]:
+    """Runs of one declared fault mode, as [first, last] sample times."""
+    out = []
+    k, n = 0, len(declared)
+    while k < n:
+        m = int(declared[k])
+        j = k
+        while j + 1 < n and declared[j + 1] == m:
+            j += 1
+        if m != 0:
+            out.append(Interval(MODES[m], float(t_s[k]), float(t_s[j])))
+        k = j + 1
+    return out
+
+
+def score_fault(fault, t_s, declared, estimate_rad, truth_rad) -> dict:
+    """One fault's row of summary.json. ``estimate_rad``/``truth_rad`` may be None
+    (a surface the bank does not monitor)."""
+    channel = CHANNEL[fault.surface]
+    win = (t_s >= fault.start_s) & (t_s <= fault.end_s + DETECTION_GRACE_S)
+    modes = declared[win]
+    times = t_s[win]
+    own = MODES.index(channel) if channel in MODES else -1
+    fault_idx = np.nonzero(modes != 0)[0]
+    other = [MODES[m] for m in np.unique(modes) if m not in (0, own)]
+    detected = len(fault_idx) > 0
+    if not detected:
+        isolated, t_det = None, None
+    else:
+        isolated = other[0] if other else channel
+        own_idx = np.nonzero(modes == own)[0]
+        first = own_idx[0] if (not other and len(own_idx)) else fault_idx[0]
+        t_det = float(times[first])
+    row = {"surface": fault.surface, "kind": fault.kind, "start_s": float(fault.start_s),
+           "end_s": float(fault.end_s), "detected": bool(detected), "isolated_as": isolated,
+           "detection_time_s": None if t_det is None else round(t_det, 4),
+           "delay_s": None if t_det is None else round(t_det - fault.start_s, 4),
+           "estimate_rms_deg": None, "capacity_db": None}
+    if estimate_rad is not None:
+        w = (t_s >= fault.start_s) & (t_s <= fault.end_s)
+        err = estimate_rad[w] - truth_rad[w]
+        if len(err) and np.all(np.isfinite(err)):
+            rms = float(np.sqrt(np.mean(err**2)))
+            peak = float(np.max(np.abs(estimate_rad[w])))
+            row["estimate_rms_deg"] = round(math.degrees(rms), 5)
+            row["capacity_db"] = (round(20 * math.log10(rms / peak), 3)
+                                  if rms > 0 and peak > 0 else None)
+    return row
+
+
+def false_alarms(intervals: list[Interval], faults, skip_initial_s: float) -> list[dict]:
+    """Declarations that overlap no true fault window of their own surface (widened by
+    2 s at the end); what lies in the first ``skip_initial_s`` does not count."""
+    out = []
+    for iv in intervals:
+        if iv.end_s < skip_initial_s:
+            continue
+        start = max(iv.start_s, skip_initial_s)
+        own = [f for f in faults if CHANNEL[f.surface] == iv.mode]
+        if any(start <= f.end_s + DETECTION_GRACE_S and iv.end_s >= f.start_s for f in own):
+            continue
+        out.append({"surface": iv.mode, "start_s": round(start, 4), "end_s": round(iv.end_s, 4)})
+    return out

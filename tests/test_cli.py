@@ -1,0 +1,175 @@
+"""The real console script on short scenarios, and every kind of bad input."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import yaml
+
+EXE = [sys.executable, "-m", "fdd_harness"]
+ROOT = Path(__file__).resolve().parents[1]
+
+SHORT = {
+    "name": "short_test",
+    "duration_s": 12,
+    "seed": 4,
+    "initial": {"airspeed_mps": 30, "altitude_m": 300},
+    "sensors": {"noise_std": {"velocity_mps": 0.02, "angle_deg": 0.02, "rate_dps": 0.02}},
+    "faults": [{"surface": "aileron", "kind": "lock_in_place", "start_s": 5, "end_s": 9,
+                "position_deg": 3}],
+    "report": {"skip_initial_s": 2},
+}
+
+
+def cli(*args, cwd=None):
+    return subprocess.run([*EXE, *map(str, args)], capture_output=True, text=True, cwd=cwd,
+                          timeout=300)
+
+
+def write(tmp_path, data, name="s.yaml"):
+    p = tmp_path / name
+    p.write_text(data if isinstance(data, str) else yaml.safe_dump(data))
+    return p
+
+
+@pytest.mark.slow
+def test_run_writes_the_contract_outputs(tmp_path):
+    scn = write(tmp_path, SHORT)
+    out = tmp_path / "out"
+    r = cli("run", scn, "--out", out, cwd=tmp_path)  # from another working directory
+    assert r.returncode == 0, r.stderr
+    s = json.loads((out / "summary.json").read_text())
+    assert s["scenario"] == "short_test" and s["status"] == "ok" and s["seed"] == 4
+    assert set(s["versions"]) >= {"fdd_harness", "jsbsim", "numpy"}
+    f = s["faults"][0]
+    assert f["detected"] and f["isolated_as"] == "aileron"
+    assert 0 < f["delay_s"] < 1.0
+    assert f["estimate_rms_deg"] < 0.5
+    assert s["false_alarms"] == []
+    df = pd.read_csv(out / "timeseries.csv")
+    assert len(df) == 1201
+    for col in ("t_s", "true_u_mps", "meas_p_rad_s", "est_theta_rad", "aileron_cmd_deg",
+                "aileron_true_deg", "aileron_est_deg", "elevator_est_deg", "p_raw_none",
+                "p_filtered_aileron", "p_decided_elevator", "declared_mode"):
+        assert col in df.columns
+    assert {p.name for p in (out / "plots").iterdir()} == {
+        "surfaces.png", "probabilities.png", "states.png"}
+    assert not list(out.glob(".*.tmp"))
+    # the same seed again: the same data
+    r2 = cli("run", scn, "--out", tmp_path / "out2", "--no-plots")
+    assert r2.returncode == 0
+    pd.testing.assert_frame_equal(df, pd.read_csv(tmp_path / "out2" / "timeseries.csv"))
+    assert not (tmp_path / "out2" / "plots").exists()
+    # --seed overrides and is recorded
+    r3 = cli("run", scn, "--out", tmp_path / "out3", "--no-plots", "--seed", 99)
+    assert json.loads((tmp_path / "out3" / "summary.json").read_text())["seed"] == 99
+    # report redraws
+    for p in (out / "plots").iterdir():
+        p.unlink()
+    r4 = cli("report", out)
+    assert r4.returncode == 0 and len(list((out / "plots").iterdir())) == 3
+    assert r3.returncode == 0
+
+
+@pytest.mark.slow
+def test_a_failed_simulation_exits_1_with_a_failed_summary(tmp_path):
+    data = dict(SHORT, faults=[{"surface": "elevator", "kind": "lock_in_place", "start_s": 1,
+                                "end_s": 12, "position_deg": -25}])
+    out = tmp_path / "out"
+    r = cli("run", write(tmp_path, data), "--out", out, "--no-plots")
+    assert r.returncode == 1
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "failed" and "plant" in s["reason"]
+
+
+def test_validate_ok_on_the_shipped_scenarios():
+    files = sorted((ROOT / "scenarios").glob("*.yaml"))
+    assert len(files) >= 3
+    r = cli("validate", *files)
+    assert r.returncode == 0 and r.stdout.strip() == "ok"
+
+
+def _fault(**kw):
+    base = {"surface": "aileron", "kind": "floating", "start_s": 5, "end_s": 9,
+            "amplitude_deg": 5}
+    base.update(kw)
+    return dict(SHORT, faults=[base])
+
+
+BAD = {
+    "missing required": ({k: v for k, v in SHORT.items() if k != "duration_s"},
+                         ["duration_s", "missing"]),
+    "unknown field": (dict(SHORT, duraton_s=5), ["duraton_s", "unknown field"]),
+    "wrong type": (dict(SHORT, duration_s="long"), ["duration_s", "'long'"]),
+    "zero duration": (dict(SHORT, duration_s=0), ["duration_s", "0", "greater than 0"]),
+    "negative dt": (dict(SHORT, dt_s=-0.01), ["dt_s", "-0.01"]),
+    "zero noise": (dict(SHORT, sensors={"noise_std": {"velocity_mps": 0, "angle_deg": 0.02,
+                                                      "rate_dps": 0.02}}),
+                   ["sensors.noise_std.velocity_mps", "0", "> 0"]),
+    "negative noise": (dict(SHORT, sensors={"noise_std": {"velocity_mps": 0.02,
+                                                          "angle_deg": -1, "rate_dps": 0.02}}),
+                       ["angle_deg", "-1"]),
+    "fault outside the run": (_fault(start_s=20, end_s=25), ["faults.0", "outside the run"]),
+    "end before start": (_fault(start_s=8, end_s=6), ["end_s 6", "after start_s 8"]),
+    "amplitude past limit": (_fault(amplitude_deg=20), ["amplitude_deg 20", "limit of 15"]),
+    "position past limit": (_fault(kind="lock_in_place", amplitude_deg=None,
+                                   position_deg=-30, surface="elevator"),
+                            ["position_deg -30", "+-25"]),
+    "unknown surface": (_fault(surface="flap"), ["faults.0.surface", "'flap'"]),
+    "unknown kind": (_fault(kind="jammed"), ["faults.0.kind", "'jammed'"]),
+    "unknown aircraft": (dict(SHORT, aircraft="cessna"), ["aircraft", "'cessna'",
+                                                          "arcaa_uas"]),
+    "bad name": (dict(SHORT, name="has space"), ["name", "'has space'"]),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD))
+def test_bad_input_exits_2_names_field_and_value_and_writes_nothing(tmp_path, case):
+    data, expect = BAD[case]
+    data = {k: v for k, v in data.items() if v is not None}
+    if "faults" in data:
+        data["faults"] = [{k: v for k, v in f.items() if v is not None} for f in data["faults"]]
+    scn = write(tmp_path, data)
+    out = tmp_path / "out"
+    r = cli("run", scn, "--out", out)
+    assert r.returncode == 2
+    assert not out.exists()
+    assert str(scn) in r.stderr
+    for piece in expect:
+        assert piece in r.stderr, (piece, r.stderr)
+    v = cli("validate", scn)
+    assert v.returncode == 2 and v.stderr == r.stderr
+
+
+@pytest.mark.parametrize("text,expect", [("a: [1, 2\n", "not valid YAML"),
+                                          ("- 1\n- 2\n", "expected a YAML mapping"),
+                                          ("just text\n", "expected a YAML mapping")])
+def test_not_yaml_or_not_a_mapping(tmp_path, text, expect):
+    scn = write(tmp_path, text)
+    r = cli("run", scn, "--out", tmp_path / "out")
+    assert r.returncode == 2 and expect in r.stderr and not (tmp_path / "out").exists()
+
+
+def test_every_error_is_reported_at_once(tmp_path):
+    data = dict(SHORT, duration_s=-1, dt_s=0, typo=1)
+    r = cli("validate", write(tmp_path, data))
+    assert r.returncode == 2
+    assert len(r.stderr.strip().splitlines()) == 3
+
+
+def test_missing_file(tmp_path):
+    r = cli("run", tmp_path / "nope.yaml", "--out", tmp_path / "out")
+    assert r.returncode == 2 and "cannot read" in r.stderr
+
+
+@pytest.mark.slow
+def test_trim_command():
+    r = cli("trim", "--aircraft", "arcaa_uas", "--airspeed-mps", 45, "--altitude-m", 300)
+    assert r.returncode == 0
+    d = json.loads(r.stdout)
+    assert {"alpha_deg", "elevator_deg", "aileron_deg", "throttle"} <= set(d)
+    bad = cli("trim", "--airspeed-mps", 5, "--altitude-m", 300)
+    assert bad.returncode == 2 and "no level-flight trim" in bad.stderr and bad.stdout == ""

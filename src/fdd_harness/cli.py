@@ -73,7 +73,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     for f in s.get("faults", []):
         delay = "not detected" if f["delay_s"] is None else \
             f"isolated as {f['isolated_as']} after {f['delay_s']:.2f} s"
-        rms = "" if f["estimate_rms_deg"] is None else f", estimate RMS {f['estimate_rms_deg']:.3f} deg"
+        rms = ("" if f["estimate_rms_deg"] is None
+               else f", estimate RMS {f['estimate_rms_deg']:.3f} deg")
         print(f"  {f['surface']} {f['kind']} [{f['start_s']:g}, {f['end_s']:g}] s: {delay}{rms}")
     print(f"  false alarms: {len(s.get('false_alarms', []))}")
     print(f"report: {out.resolve()}")

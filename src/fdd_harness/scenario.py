@@ -131,7 +131,9 @@ class FaultCfg(_Strict):
         return self
 
     def to_fault(self) -> Fault:
-        rad = (lambda d: None if d is None else math.radians(d))
+        def rad(d: float | None) -> float | None:
+            return None if d is None else math.radians(d)
+
         return Fault(surface=self.surface, kind=self.kind, start_s=self.start_s,
                      end_s=self.end_s, amplitude_rad=rad(self.amplitude_deg),
                      center_rad=rad(self.center_deg), position_rad=rad(self.position_deg),

@@ -122,9 +122,9 @@ def score(scn: Scenario, rec: FlightRecord, bank: BankResult) -> dict:
 def timeseries(rec: FlightRecord, bank: BankResult) -> pd.DataFrame:
     """A row per step, units in the column names."""
     cols: dict[str, np.ndarray] = {"t_s": rec.t_s}
-    for i, name in enumerate(STATE_NAMES):
+    for name in STATE_NAMES:
         cols[f"true_{name}"] = rec.truth[:, TX[name]]
-    for i, name in enumerate(STATE_NAMES):
+    for name in STATE_NAMES:
         cols[f"meas_{name}"] = rec.meas[:, MX[name]]
     for i, name in enumerate(STATE_NAMES):
         cols[f"est_{name}"] = bank.fused[:, i]

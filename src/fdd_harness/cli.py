@@ -102,6 +102,22 @@ def _cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from fdd_harness.scenario import ScenarioError
+    from fdd_harness.sweep import run_sweep
+
+    try:
+        summary = run_sweep(args.file, args.out, workers=args.workers,
+                            scheduler=args.scheduler, resume=args.resume)
+    except ScenarioError as exc:
+        for line in exc.errors:
+            print(line, file=sys.stderr)
+        return 2
+    print(json.dumps({k: summary[k] for k in ("sweep", "runs", "failed", "wall_s")}))
+    print(f"report: {args.out}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="fdd-harness", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=_version())
@@ -123,6 +139,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=None, help="override the scenario's seed")
     p.add_argument("--no-plots", action="store_true")
     p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("sweep", help="Monte-Carlo sweep of a base scenario")
+    p.add_argument("file", metavar="FILE")
+    p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("--workers", type=int, default=None, help="local processes (all cores)")
+    p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                   help="run on this Dask distributed scheduler instead")
+    p.add_argument("--resume", action="store_true", help="do only the runs not in runs.csv")
+    p.set_defaults(func=_cmd_sweep)
 
     p = sub.add_parser("report", help="redraw the plots of a run or a sweep from its files")
     p.add_argument("dir", metavar="DIR")

@@ -1,0 +1,164 @@
+"""Sweeps: local pool, a real Dask cluster on 127.0.0.1, a killed worker, resume, bad files."""
+
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import yaml
+
+from fdd_harness.sweep import run_sweep
+
+pytestmark = pytest.mark.slow
+ROOT = Path(__file__).resolve().parents[1]
+TIMING = ["wall_s"]
+
+
+def sweep_file(tmp_path, runs=6, **extra):
+    base = yaml.safe_load((ROOT / "scenarios" / "paper_floating_aileron.yaml").read_text())
+    base.update(duration_s=40, faults=[{"surface": "aileron", "kind": "floating",
+                                        "start_s": 15, "end_s": 25, "amplitude_deg": 7}])
+    (tmp_path / "base.yaml").write_text(yaml.safe_dump(base))
+    spec = {"name": "t", "base": "base.yaml", "runs": runs, "seed": 5,
+            "vary": {"sensors.noise_std.velocity_mps": {"linspace": [0.0, 0.2]},
+                     "sensors.noise_std.angle_deg": {"linspace": [0.0, 0.2]},
+                     "sensors.noise_std.rate_dps": {"linspace": [0.0, 0.2]},
+                     "faults.0.start_s": {"uniform": [12, 20]}}, **extra}
+    p = tmp_path / "sweep.yaml"
+    p.write_text(yaml.safe_dump(spec))
+    return p
+
+
+def rows(out):
+    return pd.read_csv(out / "runs.csv").drop(columns=TIMING)
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("ref")
+    f = sweep_file(tmp)
+    summary = run_sweep(f, tmp / "out", workers=2)
+    return f, tmp / "out", summary
+
+
+def test_local_sweep(reference):
+    f, out, summary = reference
+    df = pd.read_csv(out / "runs.csv")
+    assert list(df["run"]) == list(range(6))
+    assert df["status"].eq("ok").all()
+    assert df["faults.0.start_s"].between(12, 20).all()
+    assert df["sensors.noise_std.velocity_mps"].iloc[-1] == pytest.approx(0.2)
+    assert df["seed"].nunique() == 6
+    s = json.loads((out / "summary.json").read_text())
+    assert s["runs"] == 6 and s["failed"] == 0
+    a = s["surfaces"]["aileron"]
+    assert a["detection_rate"] == 1.0 and a["rms_deg_max"] < 1.05
+    assert {p.name for p in (out / "plots").iterdir()} == {
+        "rms_capacity.png", "delays.png", "confusion.png"}
+
+
+def test_interrupted_then_resumed_equals_uninterrupted(reference, tmp_path):
+    f, out, _ = reference
+    lines = (out / "runs.csv").read_text().splitlines(keepends=True)
+    part = tmp_path / "out"
+    part.mkdir()
+    # three runs done, the fourth half-written when the process died
+    (part / "runs.csv").write_text("".join(lines[:4]) + lines[4][:10])
+    run_sweep(f, part, workers=2, resume=True)
+    pd.testing.assert_frame_equal(rows(part), rows(out))
+
+
+def _free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _wait_workers(address, n, timeout=60):
+    from distributed import Client
+
+    with Client(address, timeout="30s") as c:
+        c.wait_for_workers(n, timeout=timeout)
+
+
+def test_dask_cluster_gives_the_same_rows_and_survives_a_killed_worker(reference, tmp_path):
+    f, out, _ = reference
+    port = _free_port()
+    addr = f"tcp://127.0.0.1:{port}"
+    dask = str(Path(sys.executable).parent / "dask")
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    procs = [subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", str(port),
+                               "--no-dashboard"], stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL, env=env, start_new_session=True)]
+    try:
+        time.sleep(2)
+        for _ in range(2):
+            procs.append(subprocess.Popen(
+                [dask, "worker", addr, "--nworkers", "1", "--nthreads", "1", "--no-dashboard"],
+                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env,
+                start_new_session=True))
+        _wait_workers(addr, 2)
+        summary = run_sweep(f, tmp_path / "dask", scheduler=addr)
+        assert summary["runs"] == 6
+        pd.testing.assert_frame_equal(rows(tmp_path / "dask"), rows(out))
+
+        # kill one worker while the sweep runs: every run still there, once
+        killed = {"done": False}
+
+        def kill_one(done, total):
+            if not killed["done"]:
+                os.killpg(procs[1].pid, signal.SIGKILL)
+                killed["done"] = True
+
+        run_sweep(f, tmp_path / "killed", scheduler=addr, progress=kill_one)
+        assert killed["done"]
+        df = rows(tmp_path / "killed")
+        assert list(df["run"]) == list(range(6))
+        pd.testing.assert_frame_equal(df, rows(out))
+    finally:
+        for p in procs:
+            try:
+                os.killpg(p.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, "-m", "fdd_harness", *map(str, args)],
+                          capture_output=True, text=True, timeout=120)
+
+
+@pytest.mark.parametrize("change,expect", [
+    ({"vary": {"sensors.noise_std.velocty_mps": {"linspace": [0, 1]}}},
+     "unknown field"),
+    ({"vary": {"faults.3.start_s": {"uniform": [1, 2]}}}, "vary.faults.3.start_s"),
+    ({"runs": 0}, "runs"),
+    ({"base": "missing.yaml"}, "no such scenario file"),
+    ({"vary": {"faults.0.start_s": {"gaussian": [1, 2]}}}, "gaussian"),
+    ({"vary": {"faults.0.start_s": {"uniform": [5, 1]}}}, "expected a <= b"),
+])
+def test_bad_sweep_files_exit_2(tmp_path, change, expect):
+    f = sweep_file(tmp_path)
+    spec = yaml.safe_load(f.read_text())
+    spec.update(change)
+    f.write_text(yaml.safe_dump(spec))
+    r = _cli("sweep", f, "--out", tmp_path / "out")
+    assert r.returncode == 2, r.stderr
+    assert expect in r.stderr and str(f) in r.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_shipped_sweeps_expand():
+    from fdd_harness.sweep import load_sweep
+
+    for name in ("noise_aileron", "noise_elevator", "detection_stats"):
+        spec, runs = load_sweep(ROOT / "scenarios" / "sweeps" / f"{name}.yaml")
+        assert len(runs) == spec.runs == 100
+    spec, runs = load_sweep(ROOT / "scenarios" / "sweeps" / "detection_stats.yaml")
+    assert any(r["scenario"]["faults"] == [] for r in runs)

@@ -49,7 +49,8 @@ def test_compiled_bank_equals_the_reference_path(plant):
               gains=None, faults=[Fault("aileron", "floating", 2.0, 6.0,
                                         amplitude_rad=math.radians(7.0))],
               noise=NoiseStd(0.02, 0.02, 0.02), seed_sequence=np.random.SeedSequence(2))
-    for cfg in (BankConfig(), BankConfig(use_alpha_term=True, maf_window=5)):
+    for cfg in (BankConfig(), BankConfig(use_alpha_term=True, maf_window=5,
+                                         cross_feed_estimates=False)):
         fast = run_bank(rec.meas, rec.cmd, PARAMS, DT, cfg)
         ref = run_reference(rec.meas, rec.cmd, PARAMS, DT, cfg)
         assert fast.failed_at == ref.failed_at == 0

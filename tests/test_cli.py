@@ -173,3 +173,20 @@ def test_trim_command():
     assert {"alpha_deg", "elevator_deg", "aileron_deg", "throttle"} <= set(d)
     bad = cli("trim", "--airspeed-mps", 5, "--altitude-m", 300)
     assert bad.returncode == 2 and "no level-flight trim" in bad.stderr and bad.stdout == ""
+
+
+@pytest.mark.parametrize("field,value,expect", [
+    ("duration_s", "90", "valid number"),
+    ("duration_s", True, "valid number"),
+    ("duration_s", float("inf"), "finite"),
+    ("seed", 1.5, "valid integer"),
+])
+def test_no_silent_coercion(tmp_path, field, value, expect):
+    r = cli("validate", write(tmp_path, dict(SHORT, **{field: value})))
+    assert r.returncode == 2 and field in r.stderr and expect in r.stderr
+
+
+def test_empty_faults_key_means_no_faults(tmp_path):
+    text = yaml.safe_dump({k: v for k, v in SHORT.items() if k != "faults"}) + "faults:\n"
+    r = cli("validate", write(tmp_path, text))
+    assert r.returncode == 0, r.stderr

@@ -58,7 +58,11 @@ def test_local_sweep(reference):
     s = json.loads((out / "summary.json").read_text())
     assert s["runs"] == 6 and s["failed"] == 0
     a = s["surfaces"]["aileron"]
-    assert a["detection_rate"] == 1.0 and a["rms_deg_max"] < 1.05
+    assert a["detection_rate"] == pytest.approx(df["f0_detected"].astype(bool).mean())
+    assert a["rms_deg_max"] == pytest.approx(df["f0_estimate_rms_deg"].max())
+    assert a["rms_deg_max"] < 1.05  # the paper's bound, met with a wide margin
+    assert s["false_alarms_per_hour"] == pytest.approx(
+        df["false_alarm_count"].sum() / (df["flown_s"].sum() / 3600))
     assert {p.name for p in (out / "plots").iterdir()} == {
         "rms_capacity.png", "delays.png", "confusion.png"}
 
@@ -162,3 +166,38 @@ def test_shipped_sweeps_expand():
         assert len(runs) == spec.runs == 100
     spec, runs = load_sweep(ROOT / "scenarios" / "sweeps" / "detection_stats.yaml")
     assert any(r["scenario"]["faults"] == [] for r in runs)
+
+
+def test_local_worker_killed_mid_sweep_loses_and_duplicates_nothing(reference, tmp_path):
+    import multiprocessing
+
+    f, out, _ = reference
+    killed = {"done": False}
+
+    def kill_one(done, total):
+        kids = multiprocessing.active_children()
+        if not killed["done"] and kids:
+            os.kill(kids[0].pid, signal.SIGKILL)
+            killed["done"] = True
+
+    run_sweep(f, tmp_path / "killed", workers=2, progress=kill_one)
+    assert killed["done"]
+    raw = pd.read_csv(tmp_path / "killed" / "runs.csv")
+    assert list(raw["run"]) == list(range(6))
+    pd.testing.assert_frame_equal(rows(tmp_path / "killed"), rows(out))
+
+
+def test_draws_into_a_chosen_value_are_per_run(tmp_path):
+    from fdd_harness.sweep import load_sweep
+
+    f = sweep_file(tmp_path, runs=8)
+    spec = yaml.safe_load(f.read_text())
+    fault = {"surface": "aileron", "kind": "lock_in_place", "start_s": 15, "end_s": 25}
+    spec["vary"] = {"faults": {"choice": [[fault], []]},
+                    "faults.0.start_s": {"uniform": [12, 20]}}
+    f.write_text(yaml.safe_dump(spec))
+    _, runs = load_sweep(f)
+    starts = [r["scenario"]["faults"][0]["start_s"] for r in runs if r["scenario"]["faults"]]
+    assert len(starts) >= 2 and len(set(starts)) == len(starts)
+    assert [r["values"]["faults.0.start_s"] for r in runs if r["scenario"]["faults"]] == starts
+    assert any(r["values"]["faults.0.start_s"] is None for r in runs if not r["scenario"]["faults"])

@@ -36,8 +36,8 @@ class BankConfig:
     r_angle_floor_deg: float = 0.01
     r_rate_floor_dps: float = 0.01
     # process noise std per step: model mismatch of our model against the aircraft
-    q_velocity_mps: float = 0.004
-    q_rate_rad_s: float = 0.002
+    q_velocity_mps: float = 0.005
+    q_rate_rad_s: float = 0.005
     q_angle_rad: float = 0.0002
     q_surface_rad: float = 0.004  # random walk of the monitored surface
     # initial uncertainty of the monitored surface
@@ -53,6 +53,9 @@ class BankConfig:
     ratio_threshold: float = 14.0
     confirm_probability: float = 0.95
     confirm_samples: int = 10
+    # each fault filter takes the other's latest surface estimate (the paper); False:
+    # the commanded position of the surface it does not monitor
+    cross_feed_estimates: bool = True
 
     def R(self) -> np.ndarray:
         vel = max(self.r_velocity_mps, self.r_floor_scale * self.r_velocity_floor_mps)
@@ -138,7 +141,8 @@ def run_bank(meas: np.ndarray, cmd: np.ndarray, params: np.ndarray, dt_s: float,
     out = run_bank_kernel(z, c, params, float(dt_s), x0, cfg.P0(), cfg.Q(), cfg.R(),
                           cfg.sigma_alpha, cfg.sigma_beta, cfg.sigma_kappa,
                           cfg.use_alpha_term, cfg.probability_floor, cfg.maf_window,
-                          cfg.ratio_threshold, cfg.confirm_probability, cfg.confirm_samples)
+                          cfg.ratio_threshold, cfg.confirm_probability, cfg.confirm_samples,
+                          cfg.cross_feed_estimates)
     states, raw, filt, dec, declared, repairs, maha, status = out
     states[0, :, M] = np.nan
     return BankResult(states, raw, filt, dec, declared, repairs, maha, int(status))
@@ -176,7 +180,8 @@ def run_reference(meas: np.ndarray, cmd: np.ndarray, params: np.ndarray, dt_s: f
 
     failed = 0
     for k in range(1, n):
-        others = (0.0, est[2].x[M], est[1].x[M])
+        others = ((0.0, est[2].x[M], est[1].x[M]) if cfg.cross_feed_estimates
+                  else (0.0, cmd[k, 1], cmd[k, 0]))
         lls = np.empty(3)
         try:
             for f in range(3):

@@ -219,14 +219,15 @@ def _floor_normalise(p, floor):
 @numba.njit(cache=True)
 def run_bank_kernel(meas, cmd, prm, dt, x0, P0, Q, R, sp_alpha, sp_beta, sp_kappa,
                     use_alpha_term, floor, window, ratio_threshold, confirm_p,
-                    confirm_n):
+                    confirm_n, cross_feed_estimates):
     """Run the bank over a record.
 
     meas: (n, 8) measured states; cmd: (n, 4) commands, ``cmd[k]`` applied over
     (k-1, k]; x0: (3, 9) initial states; P0, Q: (3, 9, 9); R: (8, 8).
     Returns (states (3, n, 9), raw, filtered, decided (n, 3), declared (n,), repairs (n, 3),
     maha (n, 3), status) where status 0 is ok and k > 0 means a numerical failure at
-    step k.
+    step k. ``cross_feed_estimates``: each fault filter takes the other's latest surface
+    estimate (the paper); False: the command instead.
     """
     n_steps = meas.shape[0]
     states = np.full((3, n_steps, NMAX), np.nan)
@@ -278,8 +279,12 @@ def run_bank_kernel(meas, cmd, prm, dt, x0, P0, Q, R, sp_alpha, sp_beta, sp_kapp
     run_len = 0
     log2pi = math.log(2.0 * math.pi)
     for k in range(1, n_steps):
-        other_a = x[1, M]  # latest aileron estimate (UKF1)
-        other_e = x[2, M]  # latest elevator estimate (UKF2)
+        if cross_feed_estimates:
+            other_a = x[1, M]  # latest aileron estimate (UKF1)
+            other_e = x[2, M]  # latest elevator estimate (UKF2)
+        else:
+            other_a = cmd[k, 0]
+            other_e = cmd[k, 1]
         for f in range(3):
             other = 0.0
             if f == 1:

@@ -63,6 +63,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     if outcome.frame is not None:
         write_csv(out / "timeseries.csv", outcome.frame)
+    else:  # nothing was flown: leave no older run's series beside this summary
+        (out / "timeseries.csv").unlink(missing_ok=True)
     write_json(out / "summary.json", outcome.summary)
     if outcome.frame is not None and not args.no_plots:
         from fdd_harness.report import run_plots

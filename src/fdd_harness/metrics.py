@@ -38,26 +38,32 @@ def declaration_intervals(t_s: np.ndarray, declared: np.ndarray) -> list[Interva
 
 def score_fault(fault, t_s, declared, estimate_rad, truth_rad) -> dict:
     """One fault's row of summary.json. ``estimate_rad``/``truth_rad`` may be None
-    (a surface the bank does not monitor)."""
+    (a surface the bank does not monitor).
+
+    A confirmed declaration is the moment a declaration interval starts (its confirmation).
+    Detection: the first confirmation of this fault's surface in [start_s, end_s + 2 s]
+    (or, if there is none, of the other surface); a confirmation of the other surface
+    anywhere in that window makes ``isolated_as`` that surface. A
+    declaration already standing at onset (confirmed before the fault began) is no
+    detection of this fault; ``declared_at_onset`` reports it.
+    """
     channel = CHANNEL[fault.surface]
-    win = (t_s >= fault.start_s) & (t_s <= fault.end_s + DETECTION_GRACE_S)
-    modes = declared[win]
-    times = t_s[win]
     own = MODES.index(channel) if channel in MODES else -1
-    fault_idx = np.nonzero(modes != 0)[0]
-    other = [MODES[m] for m in np.unique(modes) if m not in (0, own)]
-    detected = len(fault_idx) > 0
-    if not detected:
-        isolated, t_det = None, None
-    else:
-        isolated = other[0] if other else channel
-        own_idx = np.nonzero(modes == own)[0]
-        first = own_idx[0] if (not other and len(own_idx)) else fault_idx[0]
-        t_det = float(times[first])
+    lo, hi = fault.start_s, fault.end_s + DETECTION_GRACE_S
+    starts = [iv for iv in declaration_intervals(t_s, declared) if lo <= iv.start_s <= hi]
+    own_starts = [iv for iv in starts if MODES.index(iv.mode) == own]
+    other = [iv for iv in starts if MODES.index(iv.mode) != own]
+    detected = bool(starts)
+    isolated = (other[0].mode if other else channel) if detected else None
+    first = own_starts[0] if own_starts else (other[0] if other else None)
+    t_det = None if first is None else first.start_s
+    k0 = int(np.searchsorted(t_s, fault.start_s))
+    at_onset = MODES[int(declared[min(k0, len(declared) - 1)])]
     row = {"surface": fault.surface, "kind": fault.kind, "start_s": float(fault.start_s),
-           "end_s": float(fault.end_s), "detected": bool(detected), "isolated_as": isolated,
+           "end_s": float(fault.end_s), "detected": detected, "isolated_as": isolated,
            "detection_time_s": None if t_det is None else round(t_det, 4),
            "delay_s": None if t_det is None else round(t_det - fault.start_s, 4),
+           "declared_at_onset": at_onset,
            "estimate_rms_deg": None, "capacity_db": None}
     if estimate_rad is not None:
         w = (t_s >= fault.start_s) & (t_s <= fault.end_s)

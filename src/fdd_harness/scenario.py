@@ -21,6 +21,7 @@ from pydantic import (
 )
 
 from fdd_harness.autopilot import PID, AutopilotGains
+from fdd_harness.bank import BankConfig
 from fdd_harness.faults import KINDS, SURFACE_SIDES, Fault
 from fdd_harness.paths import known_aircraft
 
@@ -37,7 +38,8 @@ class ScenarioError(ValueError):
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # strict: no silent coercion of "90" or true into numbers; finite numbers only
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
 
 class Initial(_Strict):
@@ -140,17 +142,24 @@ class FaultCfg(_Strict):
                      effectiveness=self.effectiveness)
 
 
+_BANK = BankConfig()
+
+
 class FddCfg(_Strict):
-    maf_window: int = Field(20, ge=1)
-    ratio_threshold: float = Field(14.0, gt=1)
-    confirm_probability: float = Field(0.95, gt=0, lt=1)
-    confirm_samples: int = Field(10, ge=1)
-    probability_floor: float = Field(0.001, ge=0, lt=1 / 3)
-    use_alpha_term: bool = False
-    q_velocity_mps: float = Field(0.004, gt=0)
-    q_rate_rad_s: float = Field(0.002, gt=0)
-    q_angle_rad: float = Field(0.0002, gt=0)
-    q_surface_rad: float = Field(0.004, gt=0)
+    """The bank's settings; defaults are :class:`fdd_harness.bank.BankConfig`'s."""
+
+    maf_window: int = Field(_BANK.maf_window, ge=1)
+    ratio_threshold: float = Field(_BANK.ratio_threshold, gt=1)
+    confirm_probability: float = Field(_BANK.confirm_probability, gt=0, lt=1)
+    confirm_samples: int = Field(_BANK.confirm_samples, ge=1)
+    probability_floor: float = Field(_BANK.probability_floor, ge=0, lt=1 / 3)
+    use_alpha_term: bool = _BANK.use_alpha_term
+    cross_feed: Literal["estimate", "command"] = (
+        "estimate" if _BANK.cross_feed_estimates else "command")
+    q_velocity_mps: float = Field(_BANK.q_velocity_mps, gt=0)
+    q_rate_rad_s: float = Field(_BANK.q_rate_rad_s, gt=0)
+    q_angle_rad: float = Field(_BANK.q_angle_rad, gt=0)
+    q_surface_rad: float = Field(_BANK.q_surface_rad, gt=0)
 
 
 class ReportCfg(_Strict):
@@ -169,6 +178,11 @@ class Scenario(_Strict):
     faults: list[FaultCfg] = []
     fdd: FddCfg = FddCfg()
     report: ReportCfg = ReportCfg()
+
+    @field_validator("faults", mode="before")
+    @classmethod
+    def _empty_faults(cls, v: Any) -> Any:
+        return [] if v is None else v  # "faults:" with nothing under it
 
     @field_validator("aircraft")
     @classmethod

@@ -52,7 +52,8 @@ def bank_config(scn: Scenario) -> BankConfig:
                       probability_floor=f.probability_floor, maf_window=f.maf_window,
                       ratio_threshold=f.ratio_threshold,
                       confirm_probability=f.confirm_probability,
-                      confirm_samples=f.confirm_samples)
+                      confirm_samples=f.confirm_samples,
+                      cross_feed_estimates=f.cross_feed == "estimate")
 
 
 def run_scenario(scn: Scenario, *, seed: int | None = None, plant: Plant | None = None,

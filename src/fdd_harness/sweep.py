@@ -25,7 +25,8 @@ from fdd_harness.scenario import ScenarioError, read_yaml, validate_mapping
 
 MAX_FAULT_COLUMNS = 4
 FAULT_FIELDS = ("surface", "kind", "start_s", "detected", "isolated_as", "delay_s",
-                "estimate_rms_deg", "capacity_db")
+                "declared_at_onset", "estimate_rms_deg", "capacity_db")
+POOL_RESTARTS = 2  # a local worker process that dies: its runs go to a fresh pool
 
 
 class Dist(BaseModel):
@@ -116,7 +117,8 @@ def load_sweep(path: str | Path) -> tuple[SweepSpec, list[dict]]:
             elif dist.uniform is not None:
                 v = float(draw.uniform(*dist.uniform))
             else:
-                v = dist.choice[int(draw.integers(len(dist.choice)))]
+                # a copy: later paths (faults.0.start_s) must not edit the shared choice
+                v = copy.deepcopy(dist.choice[int(draw.integers(len(dist.choice)))])
             try:
                 _set_path(data, key, v)
             except KeyError:  # an earlier choice removed it (a fault-free run, say)
@@ -188,18 +190,31 @@ def done_runs(csv_path: Path) -> set[int]:
 
 
 def _executor_local(todo: list[dict], workers: int) -> Iterable[dict]:
+    """Runs on a local process pool. If a worker process dies (the pool breaks), the runs
+    it took down are given to a fresh pool, so none is lost and none written twice."""
     from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures.process import BrokenProcessPool
     from multiprocessing import get_context
 
-    with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
-        futures = {pool.submit(run_one, r): r for r in todo}
-        for fut in as_completed(futures):
-            try:
-                yield fut.result()
-            except Exception as exc:  # the worker process died
-                r = futures[fut]
+    pending = list(todo)
+    for attempt in range(POOL_RESTARTS + 1):
+        lost: list[dict] = []
+        with ProcessPoolExecutor(max_workers=workers,
+                                 mp_context=get_context("spawn")) as pool:
+            futures = {pool.submit(run_one, r): r for r in pending}
+            for fut in as_completed(futures):
+                try:
+                    yield fut.result()
+                except BrokenProcessPool:
+                    lost.append(futures[fut])
+        if not lost:
+            return
+        pending = lost
+        if attempt == POOL_RESTARTS:
+            for r in lost:
                 yield {"run": r["run"], "seed": r["seed"], **r["values"],
-                       "status": "failed", "reason": f"worker: {exc!r}"}
+                       "status": "failed", "reason": "worker process died "
+                       f"{POOL_RESTARTS + 1} times on this run"}
 
 
 def _executor_dask(todo: list[dict], scheduler: str) -> Iterable[dict]:

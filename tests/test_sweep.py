@@ -65,6 +65,13 @@ def test_local_sweep(reference):
         df["false_alarm_count"].sum() / (df["flown_s"].sum() / 3600))
     assert {p.name for p in (out / "plots").iterdir()} == {
         "rms_capacity.png", "delays.png", "confusion.png"}
+    first = df["first_false_alarm_s"].dropna()
+    assert (first >= 10.0).all()  # the skipped initial transient never counts
+    # `report` redraws a sweep's plots from its files
+    for p in (out / "plots").iterdir():
+        p.unlink()
+    r = _cli("report", out)
+    assert r.returncode == 0 and len(list((out / "plots").iterdir())) == 3
 
 
 def test_interrupted_then_resumed_equals_uninterrupted(reference, tmp_path):
@@ -201,3 +208,16 @@ def test_draws_into_a_chosen_value_are_per_run(tmp_path):
     assert len(starts) >= 2 and len(set(starts)) == len(starts)
     assert [r["values"]["faults.0.start_s"] for r in runs if r["scenario"]["faults"]] == starts
     assert any(r["values"]["faults.0.start_s"] is None for r in runs if not r["scenario"]["faults"])
+
+
+def test_resume_refuses_another_sweeps_csv(reference, tmp_path):
+    from fdd_harness.scenario import ScenarioError
+
+    f, out, _ = reference
+    other = tmp_path / "out"
+    other.mkdir()
+    (other / "runs.csv").write_text("run,seed,something_else\n0,1,2\n")
+    with pytest.raises(ScenarioError, match="columns are not this sweep's"):
+        run_sweep(f, other, resume=True)
+    with pytest.raises(ScenarioError, match="use --resume"):
+        run_sweep(f, out)

@@ -12,15 +12,11 @@ from collections.abc import Sequence
 
 
 def _cmd_trim(args: argparse.Namespace) -> int:
-    from fdd_harness.plant import Plant, PlantError, TrimError
+    from fdd_harness.plant import Plant, PlantError
 
     try:
-        plant = Plant(args.aircraft)
-        trim = plant.trim(args.airspeed_mps, args.altitude_m)
-    except TrimError as exc:
-        print(f"fdd-harness trim: {exc}", file=sys.stderr)
-        return 2
-    except PlantError as exc:
+        trim = Plant(args.aircraft).trim(args.airspeed_mps, args.altitude_m)
+    except PlantError as exc:  # TrimError included: no trim there
         print(f"fdd-harness trim: {exc}", file=sys.stderr)
         return 2
     print(json.dumps(trim.as_dict()))

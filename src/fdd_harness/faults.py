@@ -143,9 +143,3 @@ class FaultSchedule:
             ref = self._onset[i][f"{side}:cmd"] if f.position_rad is None else f.position_rad
             return SideHook(switch=True, position_rad=math.copysign(_SIDE_LIMIT[side], ref))
         return SideHook(effectiveness=float(f.effectiveness))  # loss_of_effectiveness
-
-    def floating_offset_rad(self, i: int, tau_s: np.ndarray) -> np.ndarray:
-        """The floating motion of fault ``i`` about its centre, at times after onset."""
-        omega, weight = self._sines[i]  # type: ignore[misc]
-        amp = self.faults[i].amplitude_rad
-        return amp * np.sin(np.outer(tau_s, omega)) @ weight

@@ -188,7 +188,6 @@ class Plant:
         self._fdm.set_aircraft_path(str(root))
         engines = folder / "Engines"
         self._fdm.set_engine_path(str(engines if engines.is_dir() else root.parent / "engine"))
-        self._fdm.set_systems_path(str(folder / "Systems"))
         if not self._fdm.load_model(aircraft):
             raise PlantError(f"JSBSim could not load aircraft {aircraft!r} from {folder}")
         self._fdm.set_dt(self.dt_s)

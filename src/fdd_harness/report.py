@@ -21,7 +21,7 @@ from fdd_harness.record import atomic_write  # noqa: E402
 COLORS = {"none": "tab:green", "aileron": "tab:blue", "elevator": "tab:red"}
 
 
-def _save(fig, path: Path) -> None:
+def save_figure(fig, path: Path) -> None:
     atomic_write(path, lambda p: fig.savefig(p, dpi=110, bbox_inches="tight", format="png"))
     plt.close(fig)
 
@@ -55,7 +55,7 @@ def run_plots(out_dir: str | Path) -> list[Path]:
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("time (s)")
     axes[0].set_title(f"{summary['scenario']}: actuator estimates (fault windows shaded)")
-    _save(fig, plots / "surfaces.png")
+    save_figure(fig, plots / "surfaces.png")
     written.append(plots / "surfaces.png")
 
     fig, axes = plt.subplots(3, 1, figsize=(10, 7), sharex=True)
@@ -76,7 +76,7 @@ def run_plots(out_dir: str | Path) -> list[Path]:
     axes[2].legend(loc="center right", fontsize=8)
     axes[-1].set_xlabel("time (s)")
     axes[0].set_title("mode probabilities: raw, moving-average filtered, after the decision")
-    _save(fig, plots / "probabilities.png")
+    save_figure(fig, plots / "probabilities.png")
     written.append(plots / "probabilities.png")
 
     fig, axes = plt.subplots(4, 2, figsize=(11, 9), sharex=True)
@@ -92,6 +92,6 @@ def run_plots(out_dir: str | Path) -> list[Path]:
     for ax in axes[-1]:
         ax.set_xlabel("time (s)")
     fig.suptitle("measured and estimated states")
-    _save(fig, plots / "states.png")
+    save_figure(fig, plots / "states.png")
     written.append(plots / "states.png")
     return written

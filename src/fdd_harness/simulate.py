@@ -146,4 +146,6 @@ def timeseries(rec: FlightRecord, bank: BankResult) -> pd.DataFrame:
         for j, mode in enumerate(MODES):
             cols[f"p_{stage}_{mode}"] = arr[:, j]
     cols["declared_mode"] = np.array(MODES, dtype=object)[bank.declared]
+    for j, name in enumerate(("ukf0", "ukf1_aileron", "ukf2_elevator")):
+        cols[f"repairs_{name}"] = bank.repairs[:, j]
     return pd.DataFrame(cols)

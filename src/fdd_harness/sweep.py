@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import copy
 import csv
-import math
 import os
 import sys
 import time
@@ -167,6 +166,7 @@ def run_one(run: dict) -> dict:
     row["false_alarm_count"] = len(fa)
     row["false_alarm_s"] = round(sum(a["end_s"] - a["start_s"] for a in fa), 3)
     row["first_false_alarm"] = fa[0]["surface"] if fa else ""
+    row["first_false_alarm_s"] = fa[0]["start_s"] if fa else None
     row["flown_s"] = s["duration_s"] if s["status"] == "ok" else None
     row["wall_s"] = round(time.perf_counter() - t0, 3)
     return row
@@ -178,8 +178,8 @@ def columns(spec: SweepSpec, runs: list[dict]) -> list[str]:
     cols = ["run", "seed", *spec.vary.keys(), "status", "reason"]
     for j in range(n_faults):
         cols += [f"f{j}_{k}" for k in FAULT_FIELDS]
-    return cols + ["false_alarm_count", "false_alarm_s", "first_false_alarm", "flown_s",
-                   "wall_s"]
+    return cols + ["false_alarm_count", "false_alarm_s", "first_false_alarm",
+                   "first_false_alarm_s", "flown_s", "wall_s"]
 
 
 def done_runs(csv_path: Path) -> set[int]:
@@ -244,6 +244,11 @@ def run_sweep(sweep_file: str | Path, out_dir: str | Path, *, workers: int | Non
     out.mkdir(parents=True, exist_ok=True)
     if csv_path.exists():  # a row cut short by a crash is not a done run
         _drop_partial_last_line(csv_path)
+        with csv_path.open(newline="") as fh:
+            header = next(csv.reader(fh), [])
+        if header != cols:
+            raise ScenarioError([f"{csv_path}: its columns are not this sweep's "
+                                 f"({sweep_file}); expected {cols}, found {header}"])
     done = done_runs(csv_path) if resume else set()
     todo = [r for r in runs if r["run"] not in done]
     t0 = time.perf_counter()
@@ -300,10 +305,3 @@ def _rewrite_sorted(csv_path: Path, cols: list[str]) -> None:
                 w.writerow(rows[k])
 
     atomic_write(csv_path, write)
-
-
-def finite(x: Any) -> bool:
-    try:
-        return math.isfinite(float(x))
-    except (TypeError, ValueError):
-        return False

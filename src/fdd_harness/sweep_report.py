@@ -13,15 +13,16 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from fdd_harness.report import _save  # noqa: E402
-from fdd_harness.sweep_stats import CHANNEL, _fault_rows  # noqa: E402
+from fdd_harness.faults import CHANNEL  # noqa: E402
+from fdd_harness.report import save_figure  # noqa: E402
+from fdd_harness.sweep_stats import fault_rows  # noqa: E402
 
 
 def sweep_plots(out_dir: str | Path) -> list[Path]:
     out_dir = Path(out_dir)
     df = pd.read_csv(out_dir / "runs.csv")
     summary = json.loads((out_dir / "summary.json").read_text())
-    faults = _fault_rows(df)
+    faults = fault_rows(df)
     plots = out_dir / "plots"
     written = []
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
@@ -37,7 +38,7 @@ def sweep_plots(out_dir: str | Path) -> list[Path]:
     for a in (a1, a2):
         a.grid(alpha=0.3)
         a.legend(fontsize=8)
-    _save(fig, plots / "rms_capacity.png")
+    save_figure(fig, plots / "rms_capacity.png")
     written.append(plots / "rms_capacity.png")
 
     fig, ax = plt.subplots(figsize=(7, 4))
@@ -51,7 +52,7 @@ def sweep_plots(out_dir: str | Path) -> list[Path]:
     ax.set_xlabel("detection delay (s)")
     ax.set_ylabel("faults")
     ax.legend(fontsize=8)
-    _save(fig, plots / "delays.png")
+    save_figure(fig, plots / "delays.png")
     written.append(plots / "delays.png")
 
     conf = summary.get("confusion", {})
@@ -67,6 +68,6 @@ def sweep_plots(out_dir: str | Path) -> list[Path]:
     ax.set_yticks(range(len(labels)), labels)
     ax.set_xlabel("declared")
     ax.set_ylabel("true")
-    _save(fig, plots / "confusion.png")
+    save_figure(fig, plots / "confusion.png")
     written.append(plots / "confusion.png")
     return written

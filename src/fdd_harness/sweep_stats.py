@@ -9,11 +9,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from fdd_harness.faults import CHANNEL
+
 NOISE_KEYS = {"velocity_mps": "sensors.noise_std.velocity_mps",
               "angle_deg": "sensors.noise_std.angle_deg",
               "rate_dps": "sensors.noise_std.rate_dps"}
-CHANNEL = {"aileron": "aileron", "left_aileron": "aileron", "right_aileron": "aileron",
-           "elevator": "elevator", "rudder": "rudder"}
 
 
 def _stats(x: np.ndarray) -> dict | None:
@@ -24,7 +24,7 @@ def _stats(x: np.ndarray) -> dict | None:
             "p95": float(np.percentile(x, 95)), "max": float(x.max())}
 
 
-def _fault_rows(df: pd.DataFrame) -> pd.DataFrame:
+def fault_rows(df: pd.DataFrame) -> pd.DataFrame:
     parts = []
     j = 0
     while f"f{j}_surface" in df.columns:
@@ -54,7 +54,7 @@ def tolerable_noise(df: pd.DataFrame, faults: pd.DataFrame, threshold_db: float)
 
 def summarise(spec, csv_path: Path, *, wall_s: float, sweep_file: str) -> dict:
     df = pd.read_csv(csv_path, keep_default_na=True)
-    faults = _fault_rows(df)
+    faults = fault_rows(df)
     surfaces = {}
     for surf in ("aileron", "elevator"):
         sub = faults[faults["surface"].map(CHANNEL) == surf] if not faults.empty else faults

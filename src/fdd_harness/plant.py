@@ -89,15 +89,25 @@ for _side in SIDES:
     CATALOG[f"{_key}_fault_pos_rad"] = f"fdd/{_side}/fault-pos-rad"
     CATALOG[f"{_key}_effectiveness"] = f"fdd/{_side}/effectiveness"
 
-#: Names of the truth vector :meth:`Plant.truth` returns, SI units in the names.
-TRUTH_NAMES = (
-    "u_mps", "v_mps", "w_mps", "p_rad_s", "q_rad_s", "r_rad_s", "phi_rad", "theta_rad",
-    "psi_rad", "altitude_m", "airspeed_mps", "alpha_rad", "beta_rad",
-    "aileron_cmd_rad", "elevator_cmd_rad", "rudder_cmd_rad",
-    "left_aileron_rad", "right_aileron_rad", "aileron_rad", "elevator_rad", "rudder_rad",
-    "aileron_eff_rad", "elevator_eff_rad", "rudder_eff_rad", "throttle",
+#: The truth vector :meth:`Plant.truth` returns: (name with SI unit, catalog key, scale).
+#: ``aileron_rad`` (key None) is the mean of the two sides.
+TRUTH_SOURCES: tuple[tuple[str, str | None, float], ...] = (
+    ("u_mps", "u_fps", FT_M), ("v_mps", "v_fps", FT_M), ("w_mps", "w_fps", FT_M),
+    ("p_rad_s", "p_rad_s", 1.0), ("q_rad_s", "q_rad_s", 1.0), ("r_rad_s", "r_rad_s", 1.0),
+    ("phi_rad", "phi_rad", 1.0), ("theta_rad", "theta_rad", 1.0), ("psi_rad", "psi_rad", 1.0),
+    ("altitude_m", "h_sl_ft", FT_M), ("airspeed_mps", "vt_fps", FT_M),
+    ("alpha_rad", "alpha_rad", 1.0), ("beta_rad", "beta_rad", 1.0),
+    ("aileron_cmd_rad", "aileron_cmd_rad", 1.0), ("elevator_cmd_rad", "elevator_cmd_rad", 1.0),
+    ("rudder_cmd_rad", "rudder_cmd_rad", 1.0),
+    ("left_aileron_rad", "left_aileron_pos_rad", 1.0),
+    ("right_aileron_rad", "right_aileron_pos_rad", 1.0), ("aileron_rad", None, 1.0),
+    ("elevator_rad", "elevator_pos_rad", 1.0), ("rudder_rad", "rudder_pos_rad", 1.0),
+    ("aileron_eff_rad", "aileron_eff_rad", 1.0), ("elevator_eff_rad", "elevator_eff_rad", 1.0),
+    ("rudder_eff_rad", "rudder_eff_rad", 1.0), ("throttle", "throttle_cmd_norm", 1.0),
 )
+TRUTH_NAMES = tuple(name for name, _, _ in TRUTH_SOURCES)
 TX = {name: i for i, name in enumerate(TRUTH_NAMES)}
+_AILERON, _LEFT, _RIGHT = TX["aileron_rad"], TX["left_aileron_rad"], TX["right_aileron_rad"]
 
 
 class PlantError(RuntimeError):
@@ -192,6 +202,8 @@ class Plant:
             raise PlantError(f"JSBSim could not load aircraft {aircraft!r} from {folder}")
         self._fdm.set_dt(self.dt_s)
         self._nodes = self._bind(CATALOG)
+        self._truth_nodes = [(i, self._nodes[key], scale)
+                             for i, (_, key, scale) in enumerate(TRUTH_SOURCES) if key]
         self._trim: Trim | None = None
 
     # -- properties ---------------------------------------------------------------------
@@ -333,36 +345,11 @@ class Plant:
 
     def truth(self, out: np.ndarray | None = None) -> np.ndarray:
         """The true state and surfaces, SI, in :data:`TRUTH_NAMES` order."""
-        g = self.get
         if out is None:
             out = np.empty(len(TRUTH_NAMES))
-        out[0] = g("u_fps") * FT_M
-        out[1] = g("v_fps") * FT_M
-        out[2] = g("w_fps") * FT_M
-        out[3] = g("p_rad_s")
-        out[4] = g("q_rad_s")
-        out[5] = g("r_rad_s")
-        out[6] = g("phi_rad")
-        out[7] = g("theta_rad")
-        out[8] = g("psi_rad")
-        out[9] = g("h_sl_ft") * FT_M
-        out[10] = g("vt_fps") * FT_M
-        out[11] = g("alpha_rad")
-        out[12] = g("beta_rad")
-        out[13] = g("aileron_cmd_rad")
-        out[14] = g("elevator_cmd_rad")
-        out[15] = g("rudder_cmd_rad")
-        left = g("left_aileron_pos_rad")
-        right = g("right_aileron_pos_rad")
-        out[16] = left
-        out[17] = right
-        out[18] = 0.5 * (left + right)
-        out[19] = g("elevator_pos_rad")
-        out[20] = g("rudder_pos_rad")
-        out[21] = g("aileron_eff_rad")
-        out[22] = g("elevator_eff_rad")
-        out[23] = g("rudder_eff_rad")
-        out[24] = g("throttle_cmd_norm")
+        for i, node, scale in self._truth_nodes:
+            out[i] = node.get_double_value() * scale
+        out[_AILERON] = 0.5 * (out[_LEFT] + out[_RIGHT])
         return out
 
     @property

@@ -124,7 +124,6 @@ def load_sweep(path: str | Path) -> tuple[SweepSpec, list[dict]]:
                 v = None
             values[key] = v
         data["seed"] = seed
-        data["name"] = f"{base.get('name', 'run')}"
         try:
             validate_mapping(data, f"{path} run {i}", allow_zero_noise=True)
         except ScenarioError as exc:

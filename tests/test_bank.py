@@ -118,3 +118,22 @@ def test_model_mismatch_is_real_but_small_next_to_a_3_deg_fault(plant):
 def test_shape_errors_are_clear():
     with pytest.raises(ValueError, match=r"cmd: expected \(10, 4\)"):
         run_bank(np.zeros((10, 8)), np.zeros((9, 4)), PARAMS, DT, BankConfig())
+
+
+def test_wild_data_gives_no_silent_nan():
+    """Huge noise, a jump in every state and a spike: the filters repair or stop, with a
+    status, but never hand back NaN silently."""
+    meas, cmd = own_model_flight(600, seed=5)
+    rng = np.random.default_rng(9)
+    wild = meas + rng.normal(0, 5.0, meas.shape)
+    wild[300:] += 20.0
+    wild[450, 3:6] = 1e6
+    res = run_bank(wild, cmd, PARAMS, DT, BankConfig())
+    last = res.failed_at or len(wild)
+    assert np.all(np.isfinite(res.states[:, :last, :8]))
+    assert np.all(np.isfinite(res.raw[:last]))
+    np.testing.assert_allclose(res.raw[:last].sum(axis=1), 1.0, atol=1e-12)
+    if res.failed_at:
+        assert np.isnan(res.raw[res.failed_at:]).all()
+    else:  # this record pushes the fault filters' covariances out of positive definiteness
+        assert sum(res.repair_counts[1:]) > 0  # ... and the repair path ran, counted

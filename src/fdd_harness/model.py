@@ -13,6 +13,7 @@ Python works too.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, fields
 from importlib import resources
@@ -112,6 +113,14 @@ class ModelParams:
             math.pi * self.oswald_e * self.span_m**2 / self.wing_area_m2,  # pi e AR
         ]
         return np.array(base + derived, dtype=np.float64)
+
+
+@functools.cache
+def default_params() -> np.ndarray:
+    """The bundled model's packed parameters (read once per process)."""
+    vec = ModelParams.load().vector()
+    vec.setflags(write=False)
+    return vec
 
 
 PARAM_NAMES = tuple(f.name for f in fields(ModelParams))

@@ -19,7 +19,7 @@ from fdd_harness.classifier import MODES
 from fdd_harness.faults import CHANNEL
 from fdd_harness.flight import FlightRecord, fly
 from fdd_harness.metrics import declaration_intervals, false_alarms, score_fault
-from fdd_harness.model import STATE_NAMES, ModelParams
+from fdd_harness.model import STATE_NAMES, default_params
 from fdd_harness.plant import TX, Plant, PlantError, jsbsim_version
 from fdd_harness.scenario import Scenario
 from fdd_harness.sensors import MX, NoiseStd
@@ -81,7 +81,7 @@ def run_scenario(scn: Scenario, *, seed: int | None = None, plant: Plant | None 
         return Outcome({**base, "status": "failed", "reason": str(exc),
                         "wall_s": round(time.perf_counter() - t_wall, 3)}, None)
     cfg = bank_config(scn)
-    bank = run_bank(rec.meas, rec.cmd, ModelParams.load().vector(), scn.dt_s, cfg)
+    bank = run_bank(rec.meas, rec.cmd, default_params(), scn.dt_s, cfg)
     status, reason = "ok", None
     if rec.status != "ok":
         status, reason = "failed", f"plant: {rec.status}"

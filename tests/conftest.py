@@ -1,14 +1,9 @@
-import numpy as np
 import pytest
 
 
 @pytest.fixture(scope="session")
 def plant():
+    """One JSBSim instance for the session (trim resets it between uses)."""
     from fdd_harness.plant import Plant
 
     return Plant()
-
-
-@pytest.fixture
-def seed_seq():
-    return np.random.SeedSequence(1234)

@@ -13,12 +13,12 @@ import time
 import numpy as np
 from filterpy.kalman import MerweScaledSigmaPoints, UnscentedKalmanFilter
 
-from fdd_harness.bank import BankConfig, initial_states, run_bank
+from fdd_harness.bank import BankConfig, hypothesis_step, initial_states, run_bank
 from fdd_harness.bank_kernel import NMAX
 from fdd_harness.faults import Fault
 from fdd_harness.flight import fly
 from fdd_harness.model import N_STATES as M
-from fdd_harness.model import ModelParams, step_into
+from fdd_harness.model import ModelParams
 from fdd_harness.plant import Plant
 from fdd_harness.sensors import NoiseStd
 
@@ -27,14 +27,11 @@ def filterpy_bank(meas, cmd, params, dt, cfg, n_steps):
     """Three filterpy UKFs wired as our bank (classifier left out: it costs little)."""
     Q, P0, R = cfg.Q(), cfg.P0(), cfg.R()
     x0 = initial_states(meas, cmd)
-    xdot, out = np.empty(NMAX), np.empty(NMAX)
     filters = []
     for kind, dim in ((0, M), (1, NMAX), (2, NMAX)):
         def fx(s, dt, c, other, kind=kind):
-            da, de = (c[0], c[1]) if kind == 0 else ((s[M], other) if kind == 1
-                                                     else (other, s[M]))
-            step_into(s, da, de, c[2], c[3], params, dt, xdot, out)
-            return np.r_[out[:M], s[M:]]
+            return hypothesis_step(s, kind, c, other, params, dt)
+
         kf = UnscentedKalmanFilter(dim, M, dt, hx=lambda s: s[:M], fx=fx,
                                    points=MerweScaledSigmaPoints(dim, cfg.sigma_alpha,
                                                                  cfg.sigma_beta,

@@ -65,3 +65,14 @@ def test_false_alarms_rules():
     # 41 s is inside the 2 s grace; 43 s is past it
     assert [(a["surface"], a["start_s"]) for a in fa] == [("aileron", 12.0), ("elevator", 35.0),
                                                         ("aileron", 43.0)]
+
+
+def test_json_outputs_stay_valid_with_non_finite_numbers(tmp_path):
+    import json
+
+    from fdd_harness.record import write_json
+
+    write_json(tmp_path / "s.json", {"a": float("nan"), "b": [1.0, float("inf")], "c": 2})
+    assert json.loads((tmp_path / "s.json").read_text()) == {"a": None, "b": [1.0, None],
+                                                             "c": 2}
+    assert not list(tmp_path.glob(".*.tmp"))

@@ -113,6 +113,17 @@ class BankResult:
         return [int(c) for c in self.repairs.sum(axis=0)]
 
 
+def hypothesis_step(s: np.ndarray, kind: int, cmd: np.ndarray, other: float,
+                    params: np.ndarray, dt_s: float) -> np.ndarray:
+    """One model step of filter ``kind``'s state ``s`` (8 or 9 long): 0 uses the commanded
+    surfaces; 1 its own aileron state and ``other`` as elevator; 2 ``other`` as aileron and
+    its own elevator state. The surface state is a random walk (carried unchanged)."""
+    da, de = (cmd[0], cmd[1]) if kind == 0 else ((s[M], other) if kind == 1 else (other, s[M]))
+    out = np.empty(M)
+    step_into(s, da, de, cmd[2], cmd[3], params, dt_s, np.empty(M), out)
+    return np.r_[out, s[M:]]
+
+
 def initial_states(meas: np.ndarray, cmd: np.ndarray) -> np.ndarray:
     x0 = np.zeros((3, NMAX))
     x0[:, :M] = meas[0, :M]
@@ -168,15 +179,9 @@ def run_reference(meas: np.ndarray, cmd: np.ndarray, params: np.ndarray, dt_s: f
     maha = np.full((n, 3), np.nan)
     p = clf.initial_probabilities(cfg.probability_floor)
     raw[0] = p
-    xdot, out8 = np.empty(NMAX), np.empty(NMAX)
 
     def model(kind: int, c: np.ndarray, other: float):
-        def fx(s: np.ndarray) -> np.ndarray:
-            da, de = (c[0], c[1]) if kind == 0 else ((s[M], other) if kind == 1
-                                                     else (other, s[M]))
-            step_into(s, da, de, c[2], c[3], params, dt_s, xdot, out8)
-            return np.r_[out8[:M], s[M:]]
-        return fx
+        return lambda s: hypothesis_step(s, kind, c, other, params, dt_s)
 
     failed = 0
     for k in range(1, n):

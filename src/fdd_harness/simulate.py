@@ -4,6 +4,7 @@ record. Returns the time series and the summary; writing them is the CLI's busin
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from dataclasses import dataclass
@@ -35,6 +36,7 @@ class Outcome:
         return self.summary["status"] == "ok"
 
 
+@functools.cache
 def versions() -> dict[str, str]:
     out = {"fdd_harness": __version__, "jsbsim": jsbsim_version()}
     for pkg in ("numpy", "numba", "scipy", "pandas"):

@@ -20,6 +20,7 @@ from fdd_harness.bank_kernel import NMAX, run_bank_kernel
 from fdd_harness.model import N_STATES, step_into
 
 M = N_STATES
+FILTER_NAMES = ("ukf0", "ukf1_aileron", "ukf2_elevator")
 
 
 @dataclass(frozen=True)

@@ -11,6 +11,12 @@ import sys
 from collections.abc import Sequence
 
 
+def _print_errors(exc) -> None:
+    """Every line of a ScenarioError on stderr."""
+    for line in exc.errors:
+        print(line, file=sys.stderr)
+
+
 def _cmd_trim(args: argparse.Namespace) -> int:
     from fdd_harness.plant import Plant, PlantError
 
@@ -32,8 +38,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
             load_scenario(path)
         except ScenarioError as exc:
             bad += 1
-            for line in exc.errors:
-                print(line, file=sys.stderr)
+            _print_errors(exc)
     if bad:
         return 2
     print("ok")
@@ -49,8 +54,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     try:
         scn = load_scenario(args.file)
     except ScenarioError as exc:
-        for line in exc.errors:
-            print(line, file=sys.stderr)
+        _print_errors(exc)
         return 2
     from fdd_harness.simulate import run_scenario
 
@@ -108,8 +112,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         summary = run_sweep(args.file, args.out, workers=args.workers,
                             scheduler=args.scheduler, resume=args.resume)
     except ScenarioError as exc:
-        for line in exc.errors:
-            print(line, file=sys.stderr)
+        _print_errors(exc)
         return 2
     print(json.dumps({k: summary[k] for k in ("sweep", "runs", "failed", "wall_s")}))
     print(f"report: {args.out}")

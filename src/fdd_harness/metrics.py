@@ -36,9 +36,11 @@ def declaration_intervals(t_s: np.ndarray, declared: np.ndarray) -> list[Interva
     return out
 
 
-def score_fault(fault, t_s, declared, estimate_rad, truth_rad) -> dict:
+def score_fault(fault, t_s, declared, estimate_rad, truth_rad,
+                intervals: list[Interval] | None = None) -> dict:
     """One fault's row of summary.json. ``estimate_rad``/``truth_rad`` may be None
-    (a surface the bank does not monitor).
+    (a surface the bank does not monitor). ``intervals``: the run's
+    :func:`declaration_intervals`, if already at hand.
 
     A confirmed declaration is the moment a declaration interval starts (its confirmation).
     Detection: the first confirmation of this fault's surface in [start_s, end_s + 2 s]
@@ -50,7 +52,9 @@ def score_fault(fault, t_s, declared, estimate_rad, truth_rad) -> dict:
     channel = CHANNEL[fault.surface]
     own = MODES.index(channel) if channel in MODES else -1
     lo, hi = fault.start_s, fault.end_s + DETECTION_GRACE_S
-    starts = [iv for iv in declaration_intervals(t_s, declared) if lo <= iv.start_s <= hi]
+    if intervals is None:
+        intervals = declaration_intervals(t_s, declared)
+    starts = [iv for iv in intervals if lo <= iv.start_s <= hi]
     own_starts = [iv for iv in starts if MODES.index(iv.mode) == own]
     other = [iv for iv in starts if MODES.index(iv.mode) != own]
     detected = bool(starts)

@@ -15,7 +15,7 @@ import pandas as pd
 
 from fdd_harness import __version__
 from fdd_harness.autopilot import Targets
-from fdd_harness.bank import BankConfig, BankResult, run_bank
+from fdd_harness.bank import FILTER_NAMES, BankConfig, BankResult, run_bank
 from fdd_harness.classifier import MODES
 from fdd_harness.faults import CHANNEL
 from fdd_harness.flight import FlightRecord, fly
@@ -99,8 +99,7 @@ def run_scenario(scn: Scenario, *, seed: int | None = None, plant: Plant | None 
     flown = float(rec.t_s[-1])
     summary.update({
         "trim": rec.trim.as_dict(),
-        "filter_repairs": dict(zip(("ukf0", "ukf1_aileron", "ukf2_elevator"),
-                                   bank.repair_counts, strict=True)),
+        "filter_repairs": dict(zip(FILTER_NAMES, bank.repair_counts, strict=True)),
         "wall_s": round(wall, 3),
         "realtime_factor": round(flown / wall, 1) if wall > 0 else None,
     })
@@ -111,13 +110,14 @@ def score(scn: Scenario, rec: FlightRecord, bank: BankResult) -> dict:
     t, d = rec.t_s, bank.declared
     est = {"aileron": (bank.aileron_est_rad, rec.truth[:, TX["aileron_eff_rad"]]),
            "elevator": (bank.elevator_est_rad, rec.truth[:, TX["elevator_eff_rad"]])}
-    faults = []
-    for f in scn.fault_list():
-        e, tr = est.get(CHANNEL[f.surface], (None, None))
-        faults.append(score_fault(f, t, d, e, tr))
+    truth_faults = scn.fault_list()
     intervals = declaration_intervals(t, d)
+    faults = []
+    for f in truth_faults:
+        e, tr = est.get(CHANNEL[f.surface], (None, None))
+        faults.append(score_fault(f, t, d, e, tr, intervals))
     return {"faults": faults,
-            "false_alarms": false_alarms(intervals, scn.fault_list(),
+            "false_alarms": false_alarms(intervals, truth_faults,
                                          scn.report.skip_initial_s),
             "declarations": [iv.__dict__ for iv in intervals]}
 
@@ -148,6 +148,6 @@ def timeseries(rec: FlightRecord, bank: BankResult) -> pd.DataFrame:
         for j, mode in enumerate(MODES):
             cols[f"p_{stage}_{mode}"] = arr[:, j]
     cols["declared_mode"] = np.array(MODES, dtype=object)[bank.declared]
-    for j, name in enumerate(("ukf0", "ukf1_aileron", "ukf2_elevator")):
+    for j, name in enumerate(FILTER_NAMES):
         cols[f"repairs_{name}"] = bank.repairs[:, j]
     return pd.DataFrame(cols)

@@ -139,6 +139,11 @@ def load_sweep(path: str | Path) -> tuple[SweepSpec, list[dict]]:
 _PLANT = None
 
 
+def _row_head(run: dict) -> dict[str, Any]:
+    """The columns a row has before the run: index, seed and the varied values."""
+    return {"run": run["run"], "seed": run["seed"], **run["values"]}
+
+
 def run_one(run: dict) -> dict:
     """One run to one ``runs.csv`` row (top level: picklable for processes and Dask)."""
     global _PLANT
@@ -146,7 +151,7 @@ def run_one(run: dict) -> dict:
     from fdd_harness.simulate import run_scenario
 
     t0 = time.perf_counter()
-    row: dict[str, Any] = {"run": run["run"], "seed": run["seed"], **run["values"]}
+    row = _row_head(run)
     try:
         scn = validate_mapping(run["scenario"], f"run {run['run']}", allow_zero_noise=True)
         if _PLANT is None or _PLANT.aircraft != scn.aircraft or _PLANT.dt_s != scn.dt_s:
@@ -211,8 +216,7 @@ def _executor_local(todo: list[dict], workers: int) -> Iterable[dict]:
         pending = lost
         if attempt == POOL_RESTARTS:
             for r in lost:
-                yield {"run": r["run"], "seed": r["seed"], **r["values"],
-                       "status": "failed", "reason": "worker process died "
+                yield {**_row_head(r), "status": "failed", "reason": "worker process died "
                        f"{POOL_RESTARTS + 1} times on this run"}
 
 

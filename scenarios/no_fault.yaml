@@ -5,4 +5,7 @@ seed: 3
 initial: {airspeed_mps: 30, altitude_m: 300}
 sensors:
   noise_std: {velocity_mps: 0.02, angle_deg: 0.02, rate_dps: 0.02}
-report: {skip_initial_s: 10}
+# fdd preset: robust (the default, meets the targets against our plant); preset: paper runs the
+# paper's classifier exactly. The README's results give both side by side.
+fdd: {preset: robust}
+report: {skip_initial_s: 10, clear_grace_s: 2}

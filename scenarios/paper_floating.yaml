@@ -13,5 +13,7 @@ sensors:
 faults:
   - {surface: aileron, kind: floating, start_s: 30, end_s: 40, amplitude_deg: 7}
   - {surface: elevator, kind: floating, start_s: 50, end_s: 65, amplitude_deg: 8}
-fdd: {maf_window: 20, ratio_threshold: 14, confirm_probability: 0.95, confirm_samples: 10, probability_floor: 0.001}
+# fdd preset: robust (the default, meets the targets against our plant); preset: paper runs the
+# paper's classifier exactly. The README's results give both side by side.
+fdd: {preset: robust, maf_window: 20, ratio_threshold: 14, confirm_probability: 0.95, confirm_samples: 10, probability_floor: 0.001}
 report: {skip_initial_s: 10}

@@ -9,4 +9,7 @@ sensors:
 faults:
   - {surface: aileron, kind: lock_in_place, start_s: 30, end_s: 45, position_deg: 3}
   - {surface: elevator, kind: lock_in_place, start_s: 80, end_s: 95, position_deg: 0}
-report: {skip_initial_s: 10}
+# fdd preset: robust (the default, meets the targets against our plant); preset: paper runs the
+# paper's classifier exactly. The README's results give both side by side.
+fdd: {preset: robust}
+report: {skip_initial_s: 10, clear_grace_s: 2}

@@ -1,8 +1,8 @@
-"""Reproduce the README's results tables: the shipped scenarios over seeds 1-5 and the
-shipped sweeps, each with the paper's classifier and with the variant
-``fdd: {use_alpha_term: true, cross_feed: command}``. Prints markdown and JSON lines.
+"""Reproduce the README's results tables, scored by the scoring contract: the shipped
+scenarios over seeds 1-5 and the shipped sweeps, each with the ``paper`` and the ``robust``
+preset. Prints markdown tables (and, with --json, the sweep summaries as JSON lines).
 
-Usage: .venv/bin/python scripts/measure_results.py [--no-sweeps]
+Usage: .venv/bin/python scripts/measure_results.py [--no-sweeps] [--json]
 """
 
 from __future__ import annotations
@@ -21,61 +21,113 @@ from fdd_harness.simulate import run_scenario
 from fdd_harness.sweep import run_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
-CONFIGS = {"paper": {}, "variant": {"use_alpha_term": True, "cross_feed": "command"}}
+PRESETS = ("paper", "robust")
+SCENARIOS = ("paper_floating", "paper_lip", "no_fault")
+SWEEPS = ("noise_aileron", "noise_elevator", "detection_stats")
+SEEDS = range(1, 6)
 
 
-def _rng(xs):
+def _rng(xs, fmt="{:.3g}"):
     xs = [x for x in xs if x is not None]
     if not xs:
         return "-"
     lo, hi = min(xs), max(xs)
-    return f"{lo:.3g}" if lo == hi else f"{lo:.3g}-{hi:.3g}"
+    return fmt.format(lo) if lo == hi else f"{fmt.format(lo)}-{fmt.format(hi)}"
+
+
+def _with_preset(data: dict, preset: str) -> dict:
+    data = copy.deepcopy(data)
+    fdd = data.setdefault("fdd", {}) or {}
+    for k in ("use_alpha_term", "cross_feed"):  # the preset decides these
+        fdd.pop(k, None)
+    fdd["preset"] = preset
+    data["fdd"] = fdd
+    return data
 
 
 def scenarios() -> None:
     plant = Plant()
-    print("| config | scenario | fault | isolated as (seeds 1-5) | delay (s) | RMS (deg) | "
-          "capacity (dB) | false alarms |")
-    print("|---|---|---|---|---|---|---|---|")
-    for cname, fdd in CONFIGS.items():
-        for name in ("paper_floating", "paper_lip", "no_fault"):
+    print("| preset | scenario | fault | first declaration (seeds 1-5) | delay (s) | "
+          "time to clear (s) | estimate RMS (deg) | capacity (dB) | false alarms (count; "
+          "time s) | agreement |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for preset in PRESETS:
+        for name in SCENARIOS:
             data = yaml.safe_load((ROOT / "scenarios" / f"{name}.yaml").read_text())
-            data.setdefault("fdd", {}).update(fdd)
-            scn = validate_mapping(data, name)
-            sums = [run_scenario(scn, seed=s, plant=plant).summary for s in range(1, 6)]
-            fas = ", ".join(str(len(s["false_alarms"])) for s in sums)
+            scn = validate_mapping(_with_preset(data, preset), name)
+            sums = [run_scenario(scn, seed=s, plant=plant).summary for s in SEEDS]
+            fas = ", ".join(str(s["false_alarm_count"]) for s in sums)
+            fat = _rng([s["false_alarm_time_s"] for s in sums])
+            agree = _rng([100 * s["agreement"] for s in sums], "{:.1f}") + " %"
             n_faults = len(sums[0]["faults"]) or 1
             for j in range(n_faults):
                 rows = [s["faults"][j] for s in sums] if sums[0]["faults"] else []
                 fault = (f"{rows[0]['surface']} {rows[0]['kind']} [{rows[0]['start_s']:g}, "
                          f"{rows[0]['end_s']:g}]") if rows else "none"
-                iso = ", ".join(str(r["isolated_as"]) for r in rows) or "-"
-                print(f"| {cname} | {name} | {fault} | {iso} | "
-                      f"{_rng([r['delay_s'] for r in rows])} | "
+                iso = ", ".join(str(r["isolated_as"] or "missed") for r in rows) or "-"
+                clear = [r["time_to_clear_s"] for r in rows]
+                never = sum(c is None for c in clear) if rows else 0
+                print(f"| {preset} | {name} | {fault} | {iso} | "
+                      f"{_rng([r['detection_delay_s'] for r in rows])} | "
+                      f"{_rng(clear)}{f' ({never} never)' if never else ''} | "
                       f"{_rng([r['estimate_rms_deg'] for r in rows])} | "
                       f"{_rng([r['capacity_db'] for r in rows])} | "
-                      f"{fas if j == 0 else ''} |", flush=True)
+                      f"{fas + '; ' + fat if j == 0 else ''} | {agree if j == 0 else ''} |",
+                      flush=True)
 
 
-def sweeps() -> None:
-    for cname, fdd in CONFIGS.items():
-        for name in ("noise_aileron", "noise_elevator", "detection_stats"):
+def _pct(x):
+    return "-" if x is None else f"{100 * x:.0f} %"
+
+
+def _d(stats, key):
+    return "-" if not stats else f"{stats[key]:.2f}"
+
+
+def sweeps(as_json: bool) -> None:
+    print()
+    print("| sweep | preset | faults (ok runs) | detection | misisolation | standing at onset |"
+          " delay p50 / p95 / max (s) | false alarms per hour | false-alarm time | "
+          "RMS max (deg) | capacity max (dB) | tolerable noise (ours; paper) | failed |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for name in SWEEPS:
+        for preset in PRESETS:
             path = ROOT / "scenarios" / "sweeps" / f"{name}.yaml"
             spec = yaml.safe_load(path.read_text())
-            spec["base"] = str((path.parent / spec["base"]).resolve())
-            spec["vary"] = dict(spec.get("vary", {}))
-            for k, v in fdd.items():
-                spec["vary"][f"fdd.{k}"] = {"choice": [v]}
+            base = yaml.safe_load((path.parent / spec["base"]).read_text())
             with tempfile.TemporaryDirectory() as tmp:
+                (Path(tmp) / "base.yaml").write_text(yaml.safe_dump(_with_preset(base, preset)))
+                spec["base"] = "base.yaml"
                 f = Path(tmp) / f"{name}.yaml"
-                f.write_text(yaml.safe_dump(copy.deepcopy(spec)))
+                f.write_text(yaml.safe_dump(spec))
                 s = run_sweep(f, Path(tmp) / "out")
-            print(json.dumps({"config": cname, "sweep": name, **{
-                k: s[k] for k in ("runs", "failed", "wall_s", "surfaces",
-                                  "false_alarms_per_hour", "confusion")}}), flush=True)
+            if as_json:
+                print(json.dumps({"preset": preset, **s}), flush=True)
+            for surf, st in s["surfaces"].items():
+                if surf == "all" and len(s["surfaces"]) == 2:
+                    continue
+                tol = "-"
+                ns = (s.get("noise_study") or {}).get(surf)
+                if ns:
+                    ours = ns["tolerable_noise"]
+                    p = ns["paper"]
+                    tol = ("not reached" if ours is None else
+                           f"{ours['velocity_mps']:.2f} m/s, {ours['angle_deg']:.2f} deg, "
+                           f"{ours['rate_dps']:.2f} deg/s")
+                    tol += f"; {p['velocity_mps']} m/s, {p['angle_deg']} deg, " \
+                           f"{p['rate_dps']} deg/s"
+                d = st["delay_s"]
+                print(f"| {name} ({surf}) | {preset} | {st['faults']} | "
+                      f"{_pct(st['detection_rate'])} | {_pct(st['misisolation_rate'])} | "
+                      f"{st['standing_at_onset']} | "
+                      f"{_d(d, 'p50')} / {_d(d, 'p95')} / {_d(d, 'max')} | "
+                      f"{s['false_alarms_per_hour']:.1f} | "
+                      f"{100 * s['false_alarm_time_fraction']:.2f} % | "
+                      f"{_d(st['estimate_rms_deg'], 'max')} | {_d(st['capacity_db'], 'max')} | "
+                      f"{tol} | {s['failed']} |", flush=True)
 
 
 if __name__ == "__main__":
     scenarios()
     if "--no-sweeps" not in sys.argv:
-        sweeps()
+        sweeps("--json" in sys.argv)

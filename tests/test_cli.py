@@ -53,10 +53,20 @@ def test_run_writes_the_contract_outputs(tmp_path):
     assert len(df) == 1201
     for col in ("t_s", "true_u_mps", "meas_p_rad_s", "est_theta_rad", "aileron_cmd_deg",
                 "aileron_true_deg", "aileron_est_deg", "elevator_est_deg", "p_raw_none",
-                "p_filtered_aileron", "p_decided_elevator", "declared_mode"):
+                "p_filtered_aileron", "p_decided_elevator", "declared_mode", "true_mode",
+                "left_aileron_cmd_deg", "left_aileron_actual_deg", "right_aileron_cmd_deg",
+                "right_aileron_actual_deg", "decision_ratio"):
         assert col in df.columns
+    assert set(df.loc[df["t_s"].between(5, 8.99), "true_mode"]) == {"aileron"}
+    assert set(df.loc[(df["t_s"] < 5) | (df["t_s"] >= 9), "true_mode"]) == {"none"}
+    # the effective configuration, after defaults and presets
+    c = s["config"]
+    assert c["fdd"]["preset"] == "robust" and c["fdd"]["use_alpha_term"] is True
+    assert c["fdd"]["cross_feed"] == "command" and c["seed"] == 4
+    assert c["faults"][0]["position_deg"] == 3 and c["sensors"]["noise_std"]["rate_dps"] == 0.02
+    assert c["report"]["clear_grace_s"] == 2.0 and len(s["scenario_sha256"]) == 64
     assert {p.name for p in (out / "plots").iterdir()} == {
-        "surfaces.png", "probabilities.png", "states.png"}
+        "surfaces.png", "probabilities.png", "states.png", "onsets.png"}
     assert not list(out.glob(".*.tmp"))
     # the same seed again: the same data
     r2 = cli("run", scn, "--out", tmp_path / "out2", "--no-plots")
@@ -70,7 +80,7 @@ def test_run_writes_the_contract_outputs(tmp_path):
     for p in (out / "plots").iterdir():
         p.unlink()
     r4 = cli("report", out)
-    assert r4.returncode == 0 and len(list((out / "plots").iterdir())) == 3
+    assert r4.returncode == 0 and len(list((out / "plots").iterdir())) == 4
     assert r3.returncode == 0
 
 

@@ -59,10 +59,16 @@ def test_local_sweep(reference):
     assert s["runs"] == 6 and s["failed"] == 0
     a = s["surfaces"]["aileron"]
     assert a["detection_rate"] == pytest.approx(df["f0_detected"].astype(bool).mean())
-    assert a["rms_deg_max"] == pytest.approx(df["f0_estimate_rms_deg"].max())
-    assert a["rms_deg_max"] < 1.05  # the paper's bound, met with a wide margin
+    assert a["estimate_rms_deg"]["max"] == pytest.approx(df["f0_estimate_rms_deg"].max())
+    assert a["estimate_rms_deg"]["max"] < 1.05  # the paper's bound, met with a wide margin
     assert s["false_alarms_per_hour"] == pytest.approx(
         df["false_alarm_count"].sum() / (df["flown_s"].sum() / 3600))
+    assert s["false_alarm_time_fraction"] == pytest.approx(
+        df["false_alarm_time_s"].sum() / df["flown_s"].sum())
+    assert (df["preset"] == "robust").all() and s["presets"] == ["robust"]
+    assert s["ramped"][0] == "sensors.noise_std.velocity_mps"
+    assert s["base_config"]["fdd"]["preset"] == "robust" and len(s["sweep_sha256"]) == 64
+    assert s["noise_study"]["aileron"]["paper"]["velocity_mps"] == 0.16
     assert {p.name for p in (out / "plots").iterdir()} == {
         "rms_capacity.png", "delays.png", "confusion.png"}
     first = df["first_false_alarm_s"].dropna()
@@ -221,3 +227,30 @@ def test_resume_refuses_another_sweeps_csv(reference, tmp_path):
         run_sweep(f, other, resume=True)
     with pytest.raises(ScenarioError, match="use --resume"):
         run_sweep(f, out)
+
+
+def test_failed_runs_are_listed_and_left_out_of_every_rate(tmp_path):
+    base = yaml.safe_load((ROOT / "scenarios" / "paper_floating_aileron.yaml").read_text())
+    base.update(duration_s=25, faults=[])
+    (tmp_path / "base.yaml").write_text(yaml.safe_dump(base))
+    lost = [{"surface": "elevator", "kind": "lock_in_place", "start_s": 11, "end_s": 24,
+             "position_deg": -25}]
+    fine = [{"surface": "aileron", "kind": "lock_in_place", "start_s": 15, "end_s": 20,
+             "position_deg": 3}]
+    spec = {"name": "lost", "base": "base.yaml", "runs": 6, "seed": 3,
+            "vary": {"faults": {"choice": [lost, fine]}}}
+    f = tmp_path / "sweep.yaml"
+    f.write_text(yaml.safe_dump(spec))
+    s = run_sweep(f, tmp_path / "out", workers=1)
+    df = pd.read_csv(tmp_path / "out" / "runs.csv")
+    bad = df[df["status"] != "ok"]
+    assert len(bad) >= 1 and s["failed"] == len(bad) and s["ok"] == 6 - len(bad)
+    assert [r["run"] for r in s["failed_runs"]] == list(bad["run"])
+    assert all("plant" in r["reason"] for r in s["failed_runs"])
+    # only the ok runs' faults count: every one an aileron fault
+    assert set(s["surfaces"]) == {"aileron", "all"}
+    assert s["surfaces"]["all"]["faults"] == s["ok"]
+    assert s["flown_h"] == pytest.approx(s["ok"] * 15 / 3600)
+    assert "elevator" not in s["confusion"]
+    assert {p.name for p in (tmp_path / "out" / "plots").iterdir()} == {
+        "rms_capacity.png", "delays.png", "confusion.png"}

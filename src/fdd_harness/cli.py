@@ -71,16 +71,46 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
         run_plots(out)
     s = outcome.summary
-    print(f"{s['scenario']}: {s['status']}" + (f" ({s['reason']})" if "reason" in s else ""))
+    print(f"{s['scenario']} (preset {s['preset']}, seed {s['seed']}): {s['status']}"
+          + (f" ({s['reason']})" if "reason" in s else ""))
     for f in s.get("faults", []):
-        delay = "not detected" if f["delay_s"] is None else \
-            f"isolated as {f['isolated_as']} after {f['delay_s']:.2f} s"
-        rms = ("" if f["estimate_rms_deg"] is None
-               else f", estimate RMS {f['estimate_rms_deg']:.3f} deg")
-        print(f"  {f['surface']} {f['kind']} [{f['start_s']:g}, {f['end_s']:g}] s: {delay}{rms}")
-    print(f"  false alarms: {len(s.get('false_alarms', []))}")
+        print(f"  {f['surface']} {f['kind']} [{f['start_s']:g}, {f['end_s']:g}] s: "
+              f"{_fault_verdict(f)}")
+    if "false_alarm_count" in s:
+        print(f"  false alarms: {s['false_alarm_count']} ({s['false_alarm_time_s']:.2f} s of "
+              f"{s['flown_s']:.1f} s flown); agreement with the true mode "
+              f"{100 * (s['agreement'] or 0):.1f} %")
     print(f"report: {out.resolve()}")
     return 0 if outcome.ok else 1
+
+
+def _fault_verdict(f: dict) -> str:
+    """One line of a scored fault (the scoring contract's fields)."""
+    if not f["reached"]:
+        return "not reached (the run ended before its onset)"
+    first = f.get("first_declaration")
+    standing = f.get("declared_at_onset", "none")
+    tail = f" ({standing} already declared at onset)" if standing != "none" else ""
+    if not f["detectable"]:
+        got = f"; {first['mode']} declared at {first['start_s']:.2f} s" if first else ""
+        return f"no bank mode for this surface (not detectable){got}{tail}"
+    if f["detected"] and not f["misisolated"]:
+        out = f"detected, isolated as {f['isolated_as']} after {f['delay_s']:.2f} s"
+    elif f["detected"]:
+        out = (f"first declared as {f['isolated_as']} after {f['delay_s']:.2f} s "
+               f"(misisolated), detected after {f['detection_delay_s']:.2f} s")
+    elif first:
+        out = f"misisolated: declared {first['mode']} after {f['delay_s']:.2f} s, never " \
+              f"{f['surface']}"
+    else:
+        out = "not detected"
+    if f.get("estimate_rms_deg") is not None:
+        out += f", estimate RMS {f['estimate_rms_deg']:.3f} deg"
+    clear = f.get("time_to_clear_s")
+    if f["detected"]:
+        out += ", cleared " + (f"{clear:.2f} s after the end" if clear is not None
+                               else "never (still declared at the end)")
+    return out + tail
 
 
 def _cmd_report(args: argparse.Namespace) -> int:

@@ -5,6 +5,7 @@ forbidden, frozen). Errors name the file, the field path, the bad value and what
 from __future__ import annotations
 
 import hashlib
+import json
 import math
 from pathlib import Path
 from typing import Any, Literal
@@ -24,6 +25,7 @@ from fdd_harness.autopilot import PID, AutopilotGains
 from fdd_harness.bank import BankConfig
 from fdd_harness.faults import KINDS, SURFACE_SIDES, Fault
 from fdd_harness.paths import known_aircraft
+from fdd_harness.scoring import DEFAULT_CLEAR_GRACE_S
 
 SURFACE_LIMIT_DEG = {"aileron": 15.0, "left_aileron": 15.0, "right_aileron": 15.0,
                      "elevator": 25.0, "rudder": 20.0}
@@ -144,26 +146,58 @@ class FaultCfg(_Strict):
 
 _BANK = BankConfig()
 
+#: Named classifier configurations (method.md sections 2-3). ``paper``: the paper exactly
+#: (alpha_i dropped, each fault filter fed the other's latest estimate); ``robust``: the full
+#: Gaussian likelihood and the command cross-fed (meets the targets against our plant).
+PRESETS: dict[str, dict[str, Any]] = {
+    "paper": {"use_alpha_term": False, "cross_feed": "estimate"},
+    "robust": {"use_alpha_term": True, "cross_feed": "command"},
+}
+DEFAULT_PRESET = "robust"
+
+
+class AssumedNoiseCfg(_Strict):
+    """The sensor noise the filters' R assumes (what the filters are told, not the truth)."""
+
+    velocity_mps: float = Field(gt=0)
+    angle_deg: float = Field(gt=0)
+    rate_dps: float = Field(gt=0)
+
 
 class FddCfg(_Strict):
-    """The bank's settings; defaults are :class:`fdd_harness.bank.BankConfig`'s."""
+    """The bank's settings. ``preset`` fills ``use_alpha_term`` and ``cross_feed``; fields
+    given beside it override it. Other defaults are :class:`fdd_harness.bank.BankConfig`'s."""
 
+    preset: Literal["paper", "robust"] = DEFAULT_PRESET
     maf_window: int = Field(_BANK.maf_window, ge=1)
     ratio_threshold: float = Field(_BANK.ratio_threshold, gt=1)
     confirm_probability: float = Field(_BANK.confirm_probability, gt=0, lt=1)
     confirm_samples: int = Field(_BANK.confirm_samples, ge=1)
     probability_floor: float = Field(_BANK.probability_floor, ge=0, lt=1 / 3)
-    use_alpha_term: bool = _BANK.use_alpha_term
-    cross_feed: Literal["estimate", "command"] = (
-        "estimate" if _BANK.cross_feed_estimates else "command")
+    use_alpha_term: bool
+    cross_feed: Literal["estimate", "command"]
     q_velocity_mps: float = Field(_BANK.q_velocity_mps, gt=0)
     q_rate_rad_s: float = Field(_BANK.q_rate_rad_s, gt=0)
     q_angle_rad: float = Field(_BANK.q_angle_rad, gt=0)
     q_surface_rad: float = Field(_BANK.q_surface_rad, gt=0)
+    #: what R assumes; None: the scenario's sensor noise
+    assumed_noise_std: AssumedNoiseCfg | None = None
+
+    @model_validator(mode="before")
+    @classmethod
+    def _apply_preset(cls, data: Any) -> Any:
+        if not isinstance(data, dict):
+            return data
+        preset = data.get("preset", DEFAULT_PRESET)
+        if not isinstance(preset, str) or preset not in PRESETS:
+            return data  # the field validator names the bad preset
+        return {**PRESETS[preset], **data}
 
 
 class ReportCfg(_Strict):
     skip_initial_s: float = Field(10.0, ge=0)
+    #: a declaration is supported this long after its fault ends (the scoring contract)
+    clear_grace_s: float = Field(DEFAULT_CLEAR_GRACE_S, ge=0)
 
 
 class Scenario(_Strict):
@@ -176,7 +210,7 @@ class Scenario(_Strict):
     autopilot: AutopilotCfg = AutopilotCfg()
     sensors: SensorsCfg = SensorsCfg()
     faults: list[FaultCfg] = []
-    fdd: FddCfg = FddCfg()
+    fdd: FddCfg = FddCfg.model_validate({})
     report: ReportCfg = ReportCfg()
 
     @field_validator("faults", mode="before")
@@ -215,6 +249,14 @@ class Scenario(_Strict):
 
     def fault_list(self) -> list[Fault]:
         return [f.to_fault() for f in self.faults]
+
+    def effective(self, seed: int | None = None) -> dict[str, Any]:
+        """The whole configuration after defaults and presets, as JSON-ready data (the
+        ``config`` of every summary); ``seed`` replaces the scenario's when given."""
+        data = self.model_dump(mode="json")
+        if seed is not None:
+            data["seed"] = int(seed)
+        return data
 
 
 def _format(where: str, err: dict[str, Any]) -> str:
@@ -259,6 +301,12 @@ def load_scenario(path: str | Path) -> Scenario:
 
 def file_sha256(path: str | Path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def config_sha256(config: dict[str, Any]) -> str:
+    """A stable hash of an effective configuration (sorted keys, compact JSON)."""
+    text = json.dumps(config, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()
 
 
 __all__ = ["KINDS", "SURFACE_SIDES", "Scenario", "ScenarioError", "load_scenario"]

@@ -4,6 +4,7 @@ record. Returns the time series and the summary; writing them is the CLI's busin
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 import time
@@ -17,12 +18,11 @@ from fdd_harness import __version__
 from fdd_harness.autopilot import Targets
 from fdd_harness.bank import FILTER_NAMES, BankConfig, BankResult, run_bank
 from fdd_harness.classifier import MODES
-from fdd_harness.faults import CHANNEL
 from fdd_harness.flight import FlightRecord, fly
-from fdd_harness.metrics import declaration_intervals, false_alarms, score_fault
 from fdd_harness.model import STATE_NAMES, default_params
 from fdd_harness.plant import TX, Plant, PlantError, jsbsim_version
-from fdd_harness.scenario import Scenario
+from fdd_harness.scenario import Scenario, config_sha256, file_sha256
+from fdd_harness.scoring import score_run, true_modes
 from fdd_harness.sensors import MX, NoiseStd
 
 
@@ -45,8 +45,10 @@ def versions() -> dict[str, str]:
 
 
 def bank_config(scn: Scenario) -> BankConfig:
-    n = scn.sensors.noise_std
+    """The bank's settings from a scenario: R from ``fdd.assumed_noise_std`` when given, else
+    from the sensors' noise."""
     f = scn.fdd
+    n = f.assumed_noise_std or scn.sensors.noise_std
     return BankConfig(r_velocity_mps=n.velocity_mps, r_angle_deg=n.angle_deg,
                       r_rate_dps=n.rate_dps, q_velocity_mps=f.q_velocity_mps,
                       q_rate_rad_s=f.q_rate_rad_s, q_angle_rad=f.q_angle_rad,
@@ -63,9 +65,15 @@ def run_scenario(scn: Scenario, *, seed: int | None = None, plant: Plant | None 
     """Fly and estimate one scenario. ``seed`` overrides the scenario's."""
     seed = scn.seed if seed is None else int(seed)
     t_wall = time.perf_counter()
-    base = {"scenario": scn.name, "scenario_file": scenario_file, "status": "ok",
-            "seed": seed, "duration_s": scn.duration_s, "dt_s": scn.dt_s,
-            "aircraft": scn.aircraft, "versions": versions()}
+    config = scn.effective(seed)
+    cfg = bank_config(scn)
+    base = {"scenario": scn.name, "scenario_file": scenario_file,
+            "scenario_sha256": file_sha256(scenario_file) if scenario_file else None,
+            "status": "ok", "seed": seed, "preset": scn.fdd.preset,
+            "duration_s": scn.duration_s, "dt_s": scn.dt_s, "aircraft": scn.aircraft,
+            "versions": versions(), "config": config,
+            "config_sha256": config_sha256(config),
+            "estimator_settings": dataclasses.asdict(cfg)}
     n = scn.sensors.noise_std
     noise = NoiseStd(n.velocity_mps, n.angle_deg, n.rate_dps, n.airspeed_mps, n.altitude_m)
     tg = scn.autopilot.targets
@@ -82,7 +90,6 @@ def run_scenario(scn: Scenario, *, seed: int | None = None, plant: Plant | None 
     except PlantError as exc:
         return Outcome({**base, "status": "failed", "reason": str(exc),
                         "wall_s": round(time.perf_counter() - t_wall, 3)}, None)
-    cfg = bank_config(scn)
     bank = run_bank(rec.meas, rec.cmd, default_params(), scn.dt_s, cfg)
     status, reason = "ok", None
     if rec.status != "ok":
@@ -90,13 +97,14 @@ def run_scenario(scn: Scenario, *, seed: int | None = None, plant: Plant | None 
     elif bank.failed_at:
         status = "failed"
         reason = f"estimator: non-finite covariance at t = {rec.t_s[bank.failed_at]:.2f} s"
-    frame = timeseries(rec, bank)
+    frame = timeseries(rec, bank, scn.fault_list())
     summary = {**base, "status": status}
     if reason:
         summary["reason"] = reason
     summary.update(score(scn, rec, bank))
     wall = time.perf_counter() - t_wall
     flown = float(rec.t_s[-1])
+    summary["flown_total_s"] = round(flown, 6)
     summary.update({
         "trim": rec.trim.as_dict(),
         "filter_repairs": dict(zip(FILTER_NAMES, bank.repair_counts, strict=True)),
@@ -106,23 +114,29 @@ def run_scenario(scn: Scenario, *, seed: int | None = None, plant: Plant | None 
     return Outcome(summary, frame)
 
 
+def declared_modes(bank: BankResult) -> np.ndarray:
+    """The bank's declared mode per sample, as mode names."""
+    return np.array(MODES, dtype=object)[bank.declared]
+
+
 def score(scn: Scenario, rec: FlightRecord, bank: BankResult) -> dict:
-    t, d = rec.t_s, bank.declared
+    """The scoring contract's per-run fields (:func:`fdd_harness.scoring.score_run`)."""
     est = {"aileron": (bank.aileron_est_rad, rec.truth[:, TX["aileron_eff_rad"]]),
            "elevator": (bank.elevator_est_rad, rec.truth[:, TX["elevator_eff_rad"]])}
-    truth_faults = scn.fault_list()
-    intervals = declaration_intervals(t, d)
-    faults = []
-    for f in truth_faults:
-        e, tr = est.get(CHANNEL[f.surface], (None, None))
-        faults.append(score_fault(f, t, d, e, tr, intervals))
-    return {"faults": faults,
-            "false_alarms": false_alarms(intervals, truth_faults,
-                                         scn.report.skip_initial_s),
-            "declarations": [iv.__dict__ for iv in intervals]}
+    return score_run(rec.t_s, declared_modes(bank), scn.fault_list(),
+                     skip_initial_s=scn.report.skip_initial_s,
+                     clear_grace_s=scn.report.clear_grace_s, estimates=est)
 
 
-def timeseries(rec: FlightRecord, bank: BankResult) -> pd.DataFrame:
+def decision_ratio(filtered: np.ndarray) -> np.ndarray:
+    """The decision rule's ratio PH = P_j / max_{i != j} P_i of the filtered probabilities
+    (method.md section 5), for display beside the threshold."""
+    top2 = np.sort(filtered, axis=1)[:, -2:]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return top2[:, 1] / top2[:, 0]
+
+
+def timeseries(rec: FlightRecord, bank: BankResult, faults) -> pd.DataFrame:
     """A row per step, units in the column names."""
     cols: dict[str, np.ndarray] = {"t_s": rec.t_s}
     for name in STATE_NAMES:
@@ -138,6 +152,9 @@ def timeseries(rec: FlightRecord, bank: BankResult) -> pd.DataFrame:
     cols["aileron_true_deg"] = deg(rec.truth[:, TX["aileron_eff_rad"]])
     cols["aileron_actual_deg"] = deg(rec.truth[:, TX["aileron_rad"]])
     cols["aileron_est_deg"] = deg(bank.aileron_est_rad)
+    for side in ("left", "right"):  # each side in the roll sense; one command for both
+        cols[f"{side}_aileron_cmd_deg"] = deg(rec.cmd[:, 0])
+        cols[f"{side}_aileron_actual_deg"] = deg(rec.truth[:, TX[f"{side}_aileron_rad"]])
     cols["elevator_cmd_deg"] = deg(rec.cmd[:, 1])
     cols["elevator_true_deg"] = deg(rec.truth[:, TX["elevator_eff_rad"]])
     cols["elevator_actual_deg"] = deg(rec.truth[:, TX["elevator_rad"]])
@@ -147,7 +164,9 @@ def timeseries(rec: FlightRecord, bank: BankResult) -> pd.DataFrame:
                        ("decided", bank.decided)):
         for j, mode in enumerate(MODES):
             cols[f"p_{stage}_{mode}"] = arr[:, j]
-    cols["declared_mode"] = np.array(MODES, dtype=object)[bank.declared]
+    cols["decision_ratio"] = decision_ratio(bank.filtered)
+    cols["declared_mode"] = declared_modes(bank)
+    cols["true_mode"] = true_modes(rec.t_s, faults)
     for j, name in enumerate(FILTER_NAMES):
         cols[f"repairs_{name}"] = bank.repairs[:, j]
     return pd.DataFrame(cols)

@@ -22,9 +22,15 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from fdd_harness.scenario import ScenarioError, read_yaml, validate_mapping
 
-MAX_FAULT_COLUMNS = 4
-FAULT_FIELDS = ("surface", "kind", "start_s", "detected", "isolated_as", "delay_s",
-                "declared_at_onset", "estimate_rms_deg", "capacity_db")
+#: Per-fault columns ``f{j}_{field}`` of runs.csv: the scoring contract's per-fault fields
+#: (the first declaration flattened to its mode and start).
+FAULT_FIELDS = ("surface", "kind", "start_s", "end_s", "detectable", "reached",
+                "first_declaration_mode", "first_declaration_s", "isolated_as", "delay_s",
+                "misisolated", "detected", "detection_delay_s", "declared_at_onset",
+                "time_to_clear_s", "coverage", "estimate_rms_deg", "capacity_db")
+#: Per-run score columns, from :func:`fdd_harness.scoring.score_run`.
+RUN_FIELDS = ("flown_s", "false_alarm_count", "false_alarm_time_s", "supported_time_s",
+              "undeclared_time_s", "agreement")
 POOL_RESTARTS = 2  # a local worker process that dies: its runs go to a fresh pool
 
 
@@ -123,12 +129,16 @@ def load_sweep(path: str | Path) -> tuple[SweepSpec, list[dict]]:
             except KeyError:  # an earlier choice removed it (a fault-free run, say)
                 v = None
             values[key] = v
+        if "seed" in values:  # a varied seed is the run's seed (validated as the scenario's)
+            seed = values.pop("seed")
         data["seed"] = seed
+        preset = None
         try:
-            validate_mapping(data, f"{path} run {i}", allow_zero_noise=True)
+            preset = validate_mapping(data, f"{path} run {i}", allow_zero_noise=True).fdd.preset
         except ScenarioError as exc:
             errors.extend(exc.errors)
-        runs.append({"run": i, "seed": seed, "values": values, "scenario": data})
+        runs.append({"run": i, "seed": seed, "preset": preset, "values": values,
+                     "scenario": data})
         if errors:
             break
     if errors:
@@ -141,7 +151,7 @@ _PLANT = None
 
 def _row_head(run: dict) -> dict[str, Any]:
     """The columns a row has before the run: index, seed and the varied values."""
-    return {"run": run["run"], "seed": run["seed"], **run["values"]}
+    return {"run": run["run"], "seed": run["seed"], "preset": run["preset"], **run["values"]}
 
 
 def run_one(run: dict) -> dict:
@@ -163,27 +173,29 @@ def run_one(run: dict) -> dict:
         return row
     row["status"] = s["status"]
     row["reason"] = s.get("reason", "")
-    for j, f in enumerate(s.get("faults", [])[:MAX_FAULT_COLUMNS]):
+    row["config_sha256"] = s["config_sha256"]
+    for j, f in enumerate(s.get("faults", [])):
+        first = f.get("first_declaration") or {}
+        flat = {**f, "first_declaration_mode": first.get("mode"),
+                "first_declaration_s": first.get("start_s")}
         for k in FAULT_FIELDS:
-            row[f"f{j}_{k}"] = f[k]
+            row[f"f{j}_{k}"] = flat.get(k)
+    for k in RUN_FIELDS:
+        row[k] = s.get(k)
     fa = s.get("false_alarms", [])
-    row["false_alarm_count"] = len(fa)
-    row["false_alarm_s"] = round(sum(a["end_s"] - a["start_s"] for a in fa), 3)
-    row["first_false_alarm"] = fa[0]["surface"] if fa else ""
+    row["first_false_alarm"] = fa[0]["mode"] if fa else ""
     row["first_false_alarm_s"] = fa[0]["start_s"] if fa else None
-    row["flown_s"] = s["duration_s"] if s["status"] == "ok" else None
     row["wall_s"] = round(time.perf_counter() - t0, 3)
     return row
 
 
 def columns(spec: SweepSpec, runs: list[dict]) -> list[str]:
-    n_faults = min(max(len(r["scenario"].get("faults") or []) for r in runs),
-                   MAX_FAULT_COLUMNS)
-    cols = ["run", "seed", *spec.vary.keys(), "status", "reason"]
+    n_faults = max(len(r["scenario"].get("faults") or []) for r in runs)
+    cols = ["run", "seed", "preset", *(k for k in spec.vary if k != "seed"),
+            "status", "reason", "config_sha256"]
     for j in range(n_faults):
         cols += [f"f{j}_{k}" for k in FAULT_FIELDS]
-    return cols + ["false_alarm_count", "false_alarm_s", "first_false_alarm",
-                   "first_false_alarm_s", "flown_s", "wall_s"]
+    return cols + [*RUN_FIELDS, "first_false_alarm", "first_false_alarm_s", "wall_s"]
 
 
 def done_runs(csv_path: Path) -> set[int]:
@@ -274,12 +286,26 @@ def run_sweep(sweep_file: str | Path, out_dir: str | Path, *, workers: int | Non
             bar.close()
     _rewrite_sorted(csv_path, cols)
     summary = summarise(spec, csv_path, wall_s=time.perf_counter() - t0,
-                        sweep_file=str(sweep_file))
+                        sweep_file=str(sweep_file), extra=_provenance(spec, sweep_file))
     write_json(out / "summary.json", summary)
     from fdd_harness.sweep_report import sweep_plots
 
     sweep_plots(out)
     return summary
+
+
+def _provenance(spec: SweepSpec, sweep_file: str | Path) -> dict[str, Any]:
+    """What a sweep summary records of its configuration: the sweep file's hash and
+    settings, the base scenario's effective configuration and hash, the versions."""
+    from fdd_harness.scenario import file_sha256
+    from fdd_harness.simulate import versions
+
+    base_path = (Path(sweep_file).parent / spec.base).resolve()
+    base = validate_mapping(read_yaml(base_path), str(base_path))
+    return {"sweep_sha256": file_sha256(sweep_file), "runs_requested": spec.runs,
+            "vary": {k: d.model_dump(exclude_none=True) for k, d in spec.vary.items()},
+            "base_file": str(base_path), "base_sha256": file_sha256(base_path),
+            "base_config": base.effective(), "versions": versions()}
 
 
 def _bar(total: int):

@@ -1,104 +1,126 @@
-"""A sweep's statistics from its ``runs.csv``: the paper's noise study (RMS, capacity
-factor, tolerable noise) and what the paper did not measure (detection, misisolation,
-false alarms per hour, delays, confusion)."""
+"""A sweep's statistics from its ``runs.csv``: the rows are turned back into scored runs and
+scored by :func:`fdd_harness.scoring.score_sweep` (every rate, delay and false alarm), plus
+the paper's noise study (tolerable noise, from the capacity factor against the ramped noise).
+Failed runs are counted and listed, and left out of every figure."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from fdd_harness.faults import CHANNEL
+from fdd_harness.scoring import MODE_SURFACES, SURFACE_MODE, score_sweep
 
 NOISE_KEYS = {"velocity_mps": "sensors.noise_std.velocity_mps",
               "angle_deg": "sensors.noise_std.angle_deg",
               "rate_dps": "sensors.noise_std.rate_dps"}
+#: The paper's tolerable noise (section 5.2), for the report beside ours.
+PAPER_TOLERABLE_NOISE = {
+    "aileron": {"velocity_mps": 0.16, "angle_deg": 0.13, "rate_dps": 0.13},
+    "elevator": {"velocity_mps": 0.53, "angle_deg": 0.42, "rate_dps": 0.42},
+}
+_BOOL = {"True": True, "False": False, "true": True, "false": False}
 
 
-def _stats(x: np.ndarray) -> dict | None:
-    x = x[np.isfinite(x)]
-    if not len(x):
+def _value(x: Any) -> Any:
+    """A CSV cell back to None, bool, number or string."""
+    if x is None or (isinstance(x, float) and math.isnan(x)):
         return None
-    return {"mean": float(x.mean()), "median": float(np.median(x)),
-            "p95": float(np.percentile(x, 95)), "max": float(x.max())}
+    if isinstance(x, str) and x in _BOOL:
+        return _BOOL[x]
+    if isinstance(x, np.generic):
+        return x.item()
+    return x
 
 
-def fault_rows(df: pd.DataFrame) -> pd.DataFrame:
-    parts = []
-    j = 0
-    while f"f{j}_surface" in df.columns:
-        sub = df[["run", "status"] + [c for c in df.columns if c.startswith(f"f{j}_")]].copy()
-        sub.columns = [c.removeprefix(f"f{j}_") for c in sub.columns]
-        sub["slot"] = j
-        parts.append(sub[sub["surface"].notna()])
-        j += 1
-    return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame()
+def read_runs(csv_path: Path) -> pd.DataFrame:
+    return pd.read_csv(csv_path, dtype={"reason": str, "status": str}, keep_default_na=True)
 
 
-def tolerable_noise(df: pd.DataFrame, faults: pd.DataFrame, threshold_db: float) -> dict | None:
-    """The varied noise where the capacity factor first crosses the threshold, linearly
-    interpolated between the two runs around the crossing (runs in index order)."""
+def scored_runs(df: pd.DataFrame) -> list[dict[str, Any]]:
+    """The rows of runs.csv as the scored runs :func:`score_sweep` takes."""
+    n_faults = 0
+    while f"f{n_faults}_surface" in df.columns:
+        n_faults += 1
+    out = []
+    for rec in df.to_dict("records"):
+        r = {k: _value(v) for k, v in rec.items()}
+        faults = []
+        for j in range(n_faults):
+            if r.get(f"f{j}_surface") is None:
+                continue
+            f = {k.removeprefix(f"f{j}_"): v for k, v in r.items() if k.startswith(f"f{j}_")}
+            mode = f.pop("first_declaration_mode", None)
+            start = f.pop("first_declaration_s", None)
+            f["first_declaration"] = None if mode is None else {"mode": mode, "start_s": start}
+            if f.get("declared_at_onset") is None:
+                f["declared_at_onset"] = "none"
+            faults.append(f)
+        r["faults"] = faults
+        out.append(r)
+    return out
+
+
+def ramped_keys(spec) -> list[str]:
+    """The paths a sweep ramps (``linspace``); the first is the x axis of its plots: the
+    velocity noise when the noise is ramped (the paper's Fig. 8-9), else the first in the
+    file."""
+    keys = [k for k, d in spec.vary.items() if d.linspace is not None]
+    first = [k for k in NOISE_KEYS.values() if k in keys][:1]
+    return first + [k for k in keys if k not in first]
+
+
+def tolerable_noise(df: pd.DataFrame, surface: str, threshold_db: float) -> dict | None:
+    """The ramped noise where the capacity factor of ``surface``'s faults first crosses the
+    threshold, linearly interpolated between the two ok runs around the crossing, runs in
+    order of the ramped noise."""
     cols = {k: v for k, v in NOISE_KEYS.items() if v in df.columns}
-    if not cols or faults.empty:
+    if not cols:
         return None
-    cap = faults.groupby("run")["capacity_db"].max().reindex(df["run"]).to_numpy(float)
-    for i in range(1, len(cap)):
-        a, b = cap[i - 1], cap[i]
-        if np.isfinite(a) and np.isfinite(b) and a < threshold_db <= b:
+    xs, caps = [], []
+    ok = df[df["status"] == "ok"].sort_values(list(cols.values())[0], kind="stable")
+    for _, r in ok.iterrows():
+        vals = [r[f"{c}capacity_db"] for c in _fault_prefixes(df)
+                if SURFACE_MODE.get(str(r[f"{c}surface"])) == surface]
+        vals = [float(v) for v in vals if v is not None and np.isfinite(float(v))]
+        if vals:
+            xs.append({k: float(r[c]) for k, c in cols.items()})
+            caps.append(max(vals))
+    for i in range(1, len(caps)):
+        a, b = caps[i - 1], caps[i]
+        if a < threshold_db <= b:
             w = (threshold_db - a) / (b - a)
-            return {k: float(df[c].iloc[i - 1] + w * (df[c].iloc[i] - df[c].iloc[i - 1]))
-                    for k, c in cols.items()}
+            return {k: xs[i - 1][k] + w * (xs[i][k] - xs[i - 1][k]) for k in cols}
     return None
 
 
-def summarise(spec, csv_path: Path, *, wall_s: float, sweep_file: str) -> dict:
-    df = pd.read_csv(csv_path, keep_default_na=True)
-    faults = fault_rows(df)
-    surfaces = {}
-    for surf in ("aileron", "elevator"):
-        sub = faults[faults["surface"].map(CHANNEL) == surf] if not faults.empty else faults
-        if sub.empty:
-            continue
-        ok = sub[sub["status"] == "ok"]
-        det = ok["detected"].astype(str).str.lower() == "true"
-        iso = ok["isolated_as"].astype(str)
-        rms = ok["estimate_rms_deg"].to_numpy(float)
-        capd = ok["capacity_db"].to_numpy(float)
-        runs_surf = df[df["run"].isin(sub["run"])].sort_values("run")
-        surfaces[surf] = {
-            "faults": int(len(sub)),
-            "rms_deg_max": float(np.nanmax(rms)) if np.isfinite(rms).any() else None,
-            "rms_deg_mean": float(np.nanmean(rms)) if np.isfinite(rms).any() else None,
-            "capacity_db_max": float(np.nanmax(capd)) if np.isfinite(capd).any() else None,
-            "tolerable_noise": tolerable_noise(runs_surf, ok, spec.capacity_threshold_db),
-            "detection_rate": float(det.mean()) if len(ok) else None,
-            "misisolation_rate": float((det & (iso != surf)).sum() / det.sum())
-            if det.sum() else None,
-            "delay_s": _stats(ok.loc[det, "delay_s"].to_numpy(float)),
-        }
-    ok_runs = df[df["status"] == "ok"]
-    hours = ok_runs["flown_s"].astype(float).sum() / 3600.0
-    confusion: dict[str, dict[str, int]] = {}
-    for _, r in df[df["status"] == "ok"].iterrows():
-        first = faults[(faults["run"] == r["run"]) & (faults["slot"] == 0)] \
-            if not faults.empty else faults
-        if len(first):
-            truth = CHANNEL.get(str(first["surface"].iloc[0]), "none")
-            d = first["isolated_as"].iloc[0]
-            declared = str(d) if isinstance(d, str) and d else "none"
-        else:
-            truth = "none"
-            fa = r.get("first_false_alarm")
-            declared = str(fa) if isinstance(fa, str) and fa else "none"
-        confusion.setdefault(truth, {}).setdefault(declared, 0)
-        confusion[truth][declared] += 1
+def _fault_prefixes(df: pd.DataFrame) -> list[str]:
+    out = []
+    while f"f{len(out)}_surface" in df.columns:
+        out.append(f"f{len(out)}_")
+    return out
+
+
+def summarise(spec, csv_path: Path, *, wall_s: float, sweep_file: str,
+              extra: dict | None = None) -> dict:
+    df = read_runs(csv_path)
+    scores = score_sweep(scored_runs(df))
+    noise = {}
+    if any(v in df.columns for v in NOISE_KEYS.values()):
+        for surf in MODE_SURFACES:
+            if surf in scores["surfaces"]:
+                noise[surf] = {"tolerable_noise": tolerable_noise(
+                    df, surf, spec.capacity_threshold_db),
+                    "paper": PAPER_TOLERABLE_NOISE[surf]}
     return {
-        "sweep": spec.name, "sweep_file": sweep_file, "seed": spec.seed, "runs": int(len(df)),
-        "failed": int((df["status"] != "ok").sum()), "wall_s": round(wall_s, 3),
-        "capacity_threshold_db": spec.capacity_threshold_db,
-        "surfaces": surfaces,
-        "false_alarms_per_hour": float(ok_runs["false_alarm_count"].sum() / hours)
-        if hours > 0 else None,
-        "confusion": confusion,
+        "sweep": spec.name, "sweep_file": sweep_file, "seed": spec.seed,
+        "wall_s": round(wall_s, 3), "capacity_threshold_db": spec.capacity_threshold_db,
+        "ramped": ramped_keys(spec),
+        "presets": sorted({str(p) for p in df["preset"].dropna()}) if "preset" in df else [],
+        **(extra or {}),
+        **scores,
+        "noise_study": noise or None,
     }

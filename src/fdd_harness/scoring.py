@@ -1,0 +1,368 @@
+"""The referee: every rate, delay and false alarm, for runs and sweeps, from one contract.
+
+Any detector's output is scored here from two things only: the sample times and the declared
+mode at each sample (a mode names the surfaces it blames, joined by ``+``: ``none``,
+``aileron``, ``elevator``, ``aileron+elevator``), against the true fault windows.
+
+Time convention: the mode declared at sample ``k`` holds over ``[t_k, t_{k+1})``. A span of
+samples ``k0..k1`` is reported as ``[t_k0, t_{k1+1})`` (a span still standing at the end of the
+run ends at the run's last sample time). Durations are sums of those intervals, so
+false-alarm time + supported declared time + undeclared time = flown time, exactly.
+
+The rules (the scoreboard issue):
+
+- A fault on ``aileron``, ``left_aileron`` or ``right_aileron`` belongs to mode ``aileron``;
+  ``elevator`` to ``elevator``; ``rudder`` to no mode (not detectable by this bank).
+- A declared mode is *supported* at ``t`` when every surface it names has a fault with
+  ``start_s <= t < end_s + clear_grace_s`` (active, or ended less than the grace ago).
+- False alarms: the maximal spans after ``skip_initial_s`` in which the declared mode is not
+  ``none`` and not supported; a change of declared mode starts a new span.
+- Per fault (only if the run reached its start): the first declaration that *begins* in
+  ``[start_s, end_s + clear_grace_s]`` gives ``isolated_as`` and ``delay_s``; ``detected`` when
+  a declaration naming the fault's surface begins there (``detection_delay_s`` to the first);
+  ``declared_at_onset`` is a declaration begun before ``start_s`` and standing at it (it never
+  detects the fault); ``time_to_clear_s`` from ``end_s`` until no declaration naming the
+  surface stands; ``coverage`` the share of the window in which one stands.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+#: Surfaces the modes can name, in the order mode names list them.
+MODE_SURFACES = ("aileron", "elevator")
+#: The mode each fault surface belongs to; None: no mode (not detectable).
+SURFACE_MODE: dict[str, str | None] = {"aileron": "aileron", "left_aileron": "aileron",
+                                       "right_aileron": "aileron", "elevator": "elevator",
+                                       "rudder": None}
+DEFAULT_CLEAR_GRACE_S = 2.0
+MISSED = "missed"
+STANDING = "standing at onset"
+_NDIGITS = 6  # times in outputs: sample times are k * dt, rounded to a microsecond
+
+
+def mode_name(surfaces: Iterable[str]) -> str:
+    """The mode that names exactly these surfaces (``none`` for no surface)."""
+    s = set(surfaces)
+    unknown = s - set(MODE_SURFACES)
+    if unknown:
+        raise ValueError(f"surfaces {sorted(unknown)}: a mode names only {MODE_SURFACES}")
+    return "+".join(x for x in MODE_SURFACES if x in s) or "none"
+
+
+def mode_surfaces(mode: str) -> frozenset[str]:
+    """The surfaces a mode names: ``aileron+elevator`` -> {aileron, elevator}."""
+    if mode == "none":
+        return frozenset()
+    parts = mode.split("+")
+    if any(p not in MODE_SURFACES for p in parts) or len(set(parts)) != len(parts):
+        raise ValueError(f"mode {mode!r}: expected 'none' or surfaces of {MODE_SURFACES} "
+                         "joined by '+'")
+    return frozenset(parts)
+
+
+@dataclass(frozen=True)
+class Span:
+    """Samples ``k0..k1`` (inclusive) with one mode, over ``[start_s, end_s)``."""
+
+    mode: str
+    start_s: float
+    end_s: float
+    k0: int
+    k1: int
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"mode": self.mode, "start_s": _r(self.start_s), "end_s": _r(self.end_s)}
+
+
+def _r(x: float | None) -> float | None:
+    return None if x is None else round(float(x), _NDIGITS)
+
+
+class _Timeline:
+    """Sample times with their interval ends and weights."""
+
+    def __init__(self, t_s: np.ndarray) -> None:
+        t = np.asarray(t_s, dtype=float)
+        if t.ndim != 1 or len(t) == 0:
+            raise ValueError(f"t_s: expected a non-empty 1-D array, got shape {t.shape}")
+        if len(t) > 1 and not np.all(np.diff(t) > 0):
+            raise ValueError("t_s: expected strictly increasing sample times")
+        self.t = t
+        self.t_next = np.r_[t[1:], t[-1]]  # the last sample holds for no time
+        self.end_s = float(t[-1])
+
+    def weights(self, lo: float = -math.inf, hi: float = math.inf) -> np.ndarray:
+        """Each sample's time inside ``[lo, hi)``."""
+        return np.clip(np.minimum(self.t_next, hi) - np.maximum(self.t, lo), 0.0, None)
+
+
+def _as_modes(declared: Sequence[str] | np.ndarray, n: int) -> np.ndarray:
+    d = np.asarray(declared, dtype=object)
+    if d.shape != (n,):
+        raise ValueError(f"declared: expected {n} modes (one per sample), got shape {d.shape}")
+    for m in set(d.tolist()):
+        mode_surfaces(str(m))  # raises on an unknown mode
+    return d.astype(str).astype(object)
+
+
+def declaration_spans(t_s: np.ndarray, declared: Sequence[str] | np.ndarray) -> list[Span]:
+    """The runs of one declared mode other than ``none``."""
+    tl = _Timeline(t_s)
+    d = _as_modes(declared, len(tl.t))
+    return _spans(tl, d, np.ones(len(d), dtype=bool))
+
+
+def _spans(tl: _Timeline, d: np.ndarray, keep: np.ndarray) -> list[Span]:
+    """Maximal runs of samples where ``keep`` holds and the mode is constant and not none."""
+    on = keep & (d != "none")
+    out = []
+    n = len(d)
+    k = 0
+    while k < n:
+        if not on[k]:
+            k += 1
+            continue
+        j = k
+        while j + 1 < n and on[j + 1] and d[j + 1] == d[k]:
+            j += 1
+        out.append(Span(str(d[k]), float(tl.t[k]), float(tl.t_next[j]), k, j))
+        k = j + 1
+    return out
+
+
+def _surface_windows(faults: Sequence[Any], grace_s: float) -> dict[str, list[tuple]]:
+    """Per mode surface: the (start_s, end_s + grace) windows of its faults."""
+    out: dict[str, list[tuple]] = {s: [] for s in MODE_SURFACES}
+    for f in faults:
+        m = SURFACE_MODE[f.surface]
+        if m is not None:
+            out[m].append((float(f.start_s), float(f.end_s) + grace_s))
+    return out
+
+
+def _in_windows(t: np.ndarray, windows: list[tuple]) -> np.ndarray:
+    inside = np.zeros(len(t), dtype=bool)
+    for a, b in windows:
+        inside |= (t >= a) & (t < b)
+    return inside
+
+
+def true_modes(t_s: np.ndarray, faults: Sequence[Any]) -> np.ndarray:
+    """The true mode at each sample: the mode surfaces with a fault active there
+    (``start_s <= t < end_s``); a rudder fault is ``none``."""
+    t = np.asarray(t_s, dtype=float)
+    active = {s: _in_windows(t, w) for s, w in _surface_windows(faults, 0.0).items()}
+    names = np.empty(len(t), dtype=object)
+    names[:] = "none"
+    for s in MODE_SURFACES:  # build "aileron", "elevator", "aileron+elevator"
+        on = active[s]
+        names[on] = np.where(names[on] == "none", s, names[on] + "+" + s)
+    return names
+
+
+def supported(t_s: np.ndarray, declared: np.ndarray, faults: Sequence[Any],
+              clear_grace_s: float) -> np.ndarray:
+    """Whether the declared mode at each sample is supported (module docstring)."""
+    t = np.asarray(t_s, dtype=float)
+    d = np.asarray(declared, dtype=object)
+    ok = {s: _in_windows(t, w) for s, w in _surface_windows(faults, clear_grace_s).items()}
+    out = d != "none"
+    for mode in set(d.tolist()) - {"none"}:
+        at = d == mode
+        for s in mode_surfaces(mode):
+            out &= ~at | ok[s]
+    return out
+
+
+def _naming(d: np.ndarray, surface: str) -> np.ndarray:
+    """Samples whose declared mode names ``surface``."""
+    out = np.zeros(len(d), dtype=bool)
+    for m in set(d.tolist()) - {"none"}:
+        if surface in mode_surfaces(m):
+            out |= d == m
+    return out
+
+
+def score_fault(fault: Any, tl: _Timeline, d: np.ndarray, spans: list[Span], *,
+                clear_grace_s: float, estimate_rad: np.ndarray | None = None,
+                truth_rad: np.ndarray | None = None) -> dict[str, Any]:
+    """One fault's scores (module docstring); ``estimate_rad``/``truth_rad``: the monitored
+    surface's estimate and true effective position, for the RMS and capacity factor."""
+    a, b = float(fault.start_s), float(fault.end_s)
+    mode = SURFACE_MODE[fault.surface]
+    row: dict[str, Any] = {"surface": fault.surface, "kind": fault.kind, "start_s": _r(a),
+                           "end_s": _r(b), "detectable": mode is not None,
+                           "reached": tl.end_s >= a}
+    if not row["reached"]:
+        return row
+    hi = b + clear_grace_s
+    begun = [sp for sp in spans if a <= sp.start_s <= hi]
+    names = [sp for sp in begun if mode is not None and mode in mode_surfaces(sp.mode)]
+    first = begun[0] if begun else None
+    k_a = int(np.searchsorted(tl.t, a, side="right")) - 1  # the sample holding at start_s
+    standing = "none"
+    if k_a >= 0:
+        for sp in spans:
+            if sp.k0 <= k_a <= sp.k1 and sp.start_s < a:
+                standing = sp.mode
+    row.update({
+        "first_declaration": first.as_dict() if first else None,
+        "isolated_as": first.mode if first and mode is not None else None,
+        "delay_s": _r(first.start_s - a) if first and mode is not None else None,
+        "misisolated": (first is not None and mode not in mode_surfaces(first.mode))
+        if mode is not None else None,
+        "detected": bool(names),
+        "detection_delay_s": _r(names[0].start_s - a) if names else None,
+        "declared_at_onset": standing,
+        "time_to_clear_s": None, "coverage": None,
+        "estimate_rms_deg": None, "capacity_db": None,
+    })
+    if mode is not None:
+        naming = _naming(d, mode)
+        if tl.end_s >= b:
+            k_b = int(np.searchsorted(tl.t, b, side="left"))
+            clear = np.flatnonzero(~naming[k_b:])
+            if len(clear):
+                row["time_to_clear_s"] = _r(tl.t[k_b + clear[0]] - b)
+        w = tl.weights(a, b)
+        if w.sum() > 0:
+            row["coverage"] = _r(float(np.sum(w * naming) / w.sum()))
+    if estimate_rad is not None and truth_rad is not None:
+        inside = (tl.t >= a) & (tl.t <= b)
+        err = np.asarray(estimate_rad)[inside] - np.asarray(truth_rad)[inside]
+        if len(err) and np.all(np.isfinite(err)):
+            rms = float(np.sqrt(np.mean(err**2)))
+            peak = float(np.max(np.abs(np.asarray(estimate_rad)[inside])))
+            row["estimate_rms_deg"] = round(math.degrees(rms), 5)
+            row["capacity_db"] = (round(20 * math.log10(rms / peak), 3)
+                                  if rms > 0 and peak > 0 else None)
+    return row
+
+
+def score_run(t_s: np.ndarray, declared: Sequence[str] | np.ndarray, faults: Sequence[Any], *,
+              skip_initial_s: float, clear_grace_s: float = DEFAULT_CLEAR_GRACE_S,
+              estimates: Mapping[str, tuple[np.ndarray, np.ndarray]] | None = None
+              ) -> dict[str, Any]:
+    """Score one run's declared modes against its faults (objects with ``surface``,
+    ``kind``, ``start_s``, ``end_s``). ``estimates``: per mode surface, (estimate, truth) in
+    rad. Returns the per-run fields of ``summary.json``."""
+    if not (skip_initial_s >= 0 and clear_grace_s >= 0):
+        raise ValueError(f"skip_initial_s {skip_initial_s} and clear_grace_s {clear_grace_s}:"
+                         " expected >= 0")
+    tl = _Timeline(t_s)
+    d = _as_modes(declared, len(tl.t))
+    spans = _spans(tl, d, np.ones(len(d), dtype=bool))
+    sup = supported(tl.t, d, faults, clear_grace_s)
+    in_scope = (tl.t_next > skip_initial_s) | (tl.t >= skip_initial_s)
+    fa = []
+    for sp in _spans(tl, d, in_scope & ~sup):
+        fa.append(Span(sp.mode, max(sp.start_s, skip_initial_s), sp.end_s, sp.k0, sp.k1))
+    w = tl.weights(skip_initial_s)
+    declared_on = d != "none"
+    est = estimates or {}
+    rows = []
+    for f in faults:
+        m = SURFACE_MODE[f.surface]
+        e, tr = est.get(m, (None, None)) if m is not None else (None, None)
+        rows.append(score_fault(f, tl, d, spans, clear_grace_s=clear_grace_s,
+                                estimate_rad=e, truth_rad=tr))
+    after = tl.t >= skip_initial_s
+    truth = true_modes(tl.t, faults)
+    return {
+        "faults": rows,
+        "false_alarms": [s.as_dict() for s in fa],
+        "false_alarm_count": len(fa),
+        "false_alarm_time_s": _r(sum(s.end_s - s.start_s for s in fa)),
+        "supported_time_s": _r(float(np.sum(w[declared_on & sup]))),
+        "undeclared_time_s": _r(float(np.sum(w[~declared_on]))),
+        "flown_s": _r(max(0.0, tl.end_s - skip_initial_s)),
+        "agreement": _r(float(np.mean(d[after] == truth[after]))) if after.any() else None,
+        "declarations": [s.as_dict() for s in spans],
+    }
+
+
+# -- sweeps ------------------------------------------------------------------------------------
+
+def _stats(x: Sequence[float]) -> dict[str, float] | None:
+    a = np.asarray([v for v in x if v is not None and math.isfinite(v)], dtype=float)
+    if not len(a):
+        return None
+    return {"n": int(len(a)), "mean": float(a.mean()), "p50": float(np.median(a)),
+            "p95": float(np.percentile(a, 95)), "max": float(a.max())}
+
+
+def _rate(k: int, n: int) -> float | None:
+    return k / n if n else None
+
+
+def confusion_column(fault: Mapping[str, Any]) -> str:
+    """Where a scored fault goes in the confusion matrix: the first declaration's mode, else
+    ``standing at onset`` (a declaration standing when it began), else ``missed``."""
+    first = fault.get("first_declaration")
+    if first:
+        return str(first["mode"])
+    if fault.get("declared_at_onset", "none") not in ("none", None):
+        return STANDING
+    return MISSED
+
+
+def score_sweep(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """Aggregate scored runs. Each run: ``run``, ``seed``, ``status`` (``ok`` or not),
+    ``reason``, and for an ok run the :func:`score_run` fields ``faults``, ``flown_s``,
+    ``false_alarm_count``, ``false_alarm_time_s``. Failed runs are counted and listed, and
+    left out of every rate."""
+    ok = [r for r in runs if r["status"] == "ok"]
+    failed = [{"run": r["run"], "seed": r.get("seed"), "reason": r.get("reason") or ""}
+              for r in runs if r["status"] != "ok"]
+    faults = [f for r in ok for f in r["faults"] if f.get("reached")]
+    per: dict[str, Any] = {}
+    for group in (*MODE_SURFACES, "all"):
+        fs = [f for f in faults if f["detectable"]
+              and (group == "all" or SURFACE_MODE[f["surface"]] == group)]
+        if not fs:
+            continue
+        det = [f for f in fs if f["detected"]]
+        per[group] = {
+            "faults": len(fs),
+            "detected": len(det),
+            "detection_rate": _rate(len(det), len(fs)),
+            "misisolated": sum(bool(f["misisolated"]) for f in fs),
+            "misisolation_rate": _rate(sum(bool(f["misisolated"]) for f in fs), len(fs)),
+            "standing_at_onset": sum(f["declared_at_onset"] not in ("none", None)
+                                     for f in fs),
+            "delay_s": _stats([f["detection_delay_s"] for f in det]),
+            "time_to_clear_s": _stats([f["time_to_clear_s"] for f in fs]),
+            "never_cleared": sum(f["time_to_clear_s"] is None for f in fs),
+            "coverage": _stats([f["coverage"] for f in fs]),
+            "estimate_rms_deg": _stats([f.get("estimate_rms_deg") for f in fs]),
+            "capacity_db": _stats([f.get("capacity_db") for f in fs]),
+        }
+    flown = sum(float(r["flown_s"]) for r in ok)
+    n_fa = sum(int(r["false_alarm_count"]) for r in ok)
+    t_fa = sum(float(r["false_alarm_time_s"]) for r in ok)
+    confusion: dict[str, dict[str, int]] = {}
+    for f in faults:
+        truth = SURFACE_MODE[f["surface"]] or f["surface"]
+        col = confusion_column(f)
+        confusion.setdefault(truth, {}).setdefault(col, 0)
+        confusion[truth][col] += 1
+    free = [r for r in ok if not r["faults"]]
+    return {
+        "runs": len(runs), "ok": len(ok), "failed": len(failed), "failed_runs": failed,
+        "surfaces": per,
+        "undetectable_faults": sum(not f["detectable"] for f in faults),
+        "flown_h": flown / 3600.0,
+        "false_alarm_count": n_fa,
+        "false_alarms_per_hour": n_fa / (flown / 3600.0) if flown > 0 else None,
+        "false_alarm_time_fraction": t_fa / flown if flown > 0 else None,
+        "confusion": confusion,
+        "fault_free_runs": len(free),
+        "fault_free_runs_with_false_alarm": sum(int(r["false_alarm_count"]) > 0
+                                                for r in free),
+    }

@@ -1,0 +1,293 @@
+"""The scoring contract on hand-made declared-mode sequences, with exact expected numbers,
+and its invariants as property tests."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from fdd_harness.faults import Fault
+from fdd_harness.scoring import (
+    MISSED,
+    STANDING,
+    declaration_spans,
+    mode_name,
+    mode_surfaces,
+    score_run,
+    score_sweep,
+    true_modes,
+)
+
+DT = 0.5
+T = np.round(np.arange(0, 100.0 + DT / 2, DT), 6)  # 0 .. 100 s
+
+
+def declared(*spans, t=T):
+    """Modes per sample: each (mode, a, b) sets the samples with a <= t < b."""
+    d = np.array(["none"] * len(t), dtype=object)
+    for mode, a, b in spans:
+        d[(t >= a) & (t < b)] = mode
+    return d
+
+
+def run(d, faults, t=T, skip=10.0, grace=2.0):
+    return score_run(t, d, faults, skip_initial_s=skip, clear_grace_s=grace)
+
+
+AIL = Fault("aileron", "lock_in_place", 30.0, 40.0, position_rad=0.05)
+ELEV = Fault("elevator", "floating", 60.0, 70.0, amplitude_rad=0.1)
+RUDDER = Fault("rudder", "lock_in_place", 30.0, 40.0, position_rad=0.05)
+
+
+def spans_of(items):
+    return [(a["mode"], a["start_s"], a["end_s"]) for a in items]
+
+
+def test_mode_names():
+    assert mode_name([]) == "none" and mode_name(["elevator", "aileron"]) == "aileron+elevator"
+    assert mode_surfaces("aileron+elevator") == {"aileron", "elevator"}
+    assert mode_surfaces("none") == frozenset()
+    for bad in ("rudder", "aileron+aileron", "aileron+"):
+        with pytest.raises(ValueError):
+            mode_surfaces(bad)
+    with pytest.raises(ValueError, match="mode 'flap'"):
+        run(declared(("flap", 30, 31)), [AIL])
+
+
+def test_spans_are_half_open_and_a_mode_change_starts_a_new_one():
+    sp = declaration_spans(T, declared(("aileron", 30.5, 35), ("elevator", 35, 36)))
+    assert [(s.mode, s.start_s, s.end_s) for s in sp] == [("aileron", 30.5, 35.0),
+                                                         ("elevator", 35.0, 36.0)]
+    # still standing at the end: ends at the last sample time
+    sp = declaration_spans(T, declared(("aileron", 90, 200)))
+    assert [(s.start_s, s.end_s) for s in sp] == [(90.0, 100.0)]
+
+
+def test_clean_detection():
+    s = run(declared(("aileron", 30.5, 40.5)), [AIL])
+    f = s["faults"][0]
+    assert f["reached"] and f["detectable"]
+    assert f["first_declaration"] == {"mode": "aileron", "start_s": 30.5, "end_s": 40.5}
+    assert (f["isolated_as"], f["delay_s"], f["misisolated"]) == ("aileron", 0.5, False)
+    assert (f["detected"], f["detection_delay_s"]) == (True, 0.5)
+    assert f["declared_at_onset"] == "none"
+    assert f["time_to_clear_s"] == 0.5 and f["coverage"] == 0.95
+    assert s["false_alarms"] == [] and s["false_alarm_time_s"] == 0.0
+    assert s["flown_s"] == 90.0 and s["supported_time_s"] == 10.0
+    assert s["undeclared_time_s"] == 80.0
+    # true mode: aileron on [30, 40) = 20 samples of the 181 after 10 s; declared on
+    # [30.5, 40.5): 19 of them agree, and [40, 40.5) disagrees once
+    assert s["agreement"] == round(1 - 2 / 181, 6)
+
+
+def test_standing_before_onset_is_a_false_alarm_up_to_onset_and_no_detection():
+    s = run(declared(("aileron", 20, 60)), [AIL])
+    f = s["faults"][0]
+    assert f["declared_at_onset"] == "aileron"
+    assert not f["detected"] and f["first_declaration"] is None
+    assert f["isolated_as"] is None and f["delay_s"] is None and not f["misisolated"]
+    assert f["coverage"] == 1.0 and f["time_to_clear_s"] == 20.0
+    # before onset, then again once the 2 s grace after the end has passed
+    assert spans_of(s["false_alarms"]) == [("aileron", 20.0, 30.0), ("aileron", 42.0, 60.0)]
+    assert s["false_alarm_count"] == 2 and s["false_alarm_time_s"] == 28.0
+
+
+def test_latched_past_the_grace():
+    s = run(declared(("aileron", 30.5, 50)), [AIL])
+    f = s["faults"][0]
+    assert f["detected"] and f["delay_s"] == 0.5 and f["time_to_clear_s"] == 10.0
+    assert spans_of(s["false_alarms"]) == [("aileron", 42.0, 50.0)]
+    assert s["false_alarm_time_s"] == 8.0
+    assert s["supported_time_s"] == 11.5  # [30.5, 42)
+
+
+def test_grace_window_edges():
+    # a declaration beginning exactly at end + grace still begins inside the window
+    f = run(declared(("aileron", 42, 43)), [AIL])["faults"][0]
+    assert f["detected"] and f["delay_s"] == 12.0
+    f = run(declared(("aileron", 42.5, 43)), [AIL])["faults"][0]
+    assert not f["detected"] and f["first_declaration"] is None
+    # but support ends at end + grace (half-open): [42, 43) is a false alarm
+    s = run(declared(("aileron", 42, 43)), [AIL])
+    assert spans_of(s["false_alarms"]) == [("aileron", 42.0, 43.0)]
+    # with no grace, a latched declaration is false from end_s on
+    s = run(declared(("aileron", 31, 41)), [AIL], grace=0.0)
+    assert spans_of(s["false_alarms"]) == [("aileron", 40.0, 41.0)]
+
+
+def test_split_declaration():
+    s = run(declared(("aileron", 31, 33), ("aileron", 34, 38)), [AIL])
+    f = s["faults"][0]
+    assert f["delay_s"] == 1.0 and f["first_declaration"]["end_s"] == 33.0
+    assert f["coverage"] == 0.6 and f["time_to_clear_s"] == 0.0
+    assert len(s["declarations"]) == 2 and s["false_alarms"] == []
+
+
+def test_wrong_declaration_then_the_right_one():
+    s = run(declared(("elevator", 31, 32), ("aileron", 33, 41)), [AIL])
+    f = s["faults"][0]
+    # isolated_as and delay_s come from the same (first) declaration
+    assert (f["isolated_as"], f["delay_s"], f["misisolated"]) == ("elevator", 1.0, True)
+    assert (f["detected"], f["detection_delay_s"]) == (True, 3.0)
+    assert f["time_to_clear_s"] == 1.0 and f["coverage"] == 0.7
+    assert spans_of(s["false_alarms"]) == [("elevator", 31.0, 32.0)]
+
+
+def test_direct_mode_change_splits_false_alarms():
+    s = run(declared(("aileron", 12, 14), ("elevator", 14, 15)), [])
+    assert spans_of(s["false_alarms"]) == [("aileron", 12.0, 14.0), ("elevator", 14.0, 15.0)]
+
+
+def test_rudder_fault_is_not_detectable_and_its_declaration_is_a_false_alarm():
+    s = run(declared(("aileron", 31, 35)), [RUDDER])
+    f = s["faults"][0]
+    assert f["detectable"] is False and f["detected"] is False
+    assert f["isolated_as"] is None and f["delay_s"] is None and f["misisolated"] is None
+    assert f["first_declaration"] == {"mode": "aileron", "start_s": 31.0, "end_s": 35.0}
+    assert spans_of(s["false_alarms"]) == [("aileron", 31.0, 35.0)]
+    # the true mode during a rudder fault is none
+    assert set(true_modes(T, [RUDDER])) == {"none"}
+
+
+def test_run_ended_before_onset():
+    t = T[T <= 25.0]
+    s = run(declared(("aileron", 20, 22), t=t), [AIL], t=t)
+    assert s["faults"] == [{"surface": "aileron", "kind": "lock_in_place", "start_s": 30.0,
+                            "end_s": 40.0, "detectable": True, "reached": False}]
+    assert s["flown_s"] == 15.0 and spans_of(s["false_alarms"]) == [("aileron", 20.0, 22.0)]
+
+
+def test_run_ended_inside_the_fault():
+    t = T[T <= 35.0]
+    f = run(declared(("aileron", 31, 40), t=t), [AIL], t=t)["faults"][0]
+    assert f["reached"] and f["detected"] and f["time_to_clear_s"] is None
+    assert f["coverage"] == 0.8  # 4 s of the 5 s flown in the window
+
+
+def test_skip_initial_clips_false_alarms():
+    s = run(declared(("elevator", 5, 12)), [])
+    assert spans_of(s["false_alarms"]) == [("elevator", 10.0, 12.0)]
+    assert run(declared(("elevator", 5, 9)), [])["false_alarms"] == []
+
+
+def test_dual_mode_needs_both_surfaces():
+    both = Fault("elevator", "lock_in_place", 35.0, 45.0, position_rad=0.0)
+    d = declared(("aileron+elevator", 36, 50))
+    s = run(d, [AIL, both])
+    # supported while each surface is active or within 2 s of its end: [36, 42)
+    assert spans_of(s["false_alarms"]) == [("aileron+elevator", 42.0, 50.0)]
+    f_ail, f_elev = s["faults"]
+    assert f_ail["detected"] and not f_ail["misisolated"] and f_ail["delay_s"] == 6.0
+    assert f_elev["detected"] and f_elev["detection_delay_s"] == 1.0
+    tm = true_modes(T, [AIL, both])
+    assert tm[T == 32.0][0] == "aileron" and tm[T == 36.0][0] == "aileron+elevator"
+    assert tm[T == 40.0][0] == "elevator" and tm[T == 45.0][0] == "none"
+
+
+def test_fault_started_before_skip_still_scored():
+    early = Fault("aileron", "lock_in_place", 2.0, 8.0, position_rad=0.05)
+    f = run(declared(("aileron", 2.5, 8)), [early])["faults"][0]
+    assert f["detected"] and f["delay_s"] == 0.5
+
+
+def test_bad_arguments():
+    with pytest.raises(ValueError, match="one per sample"):
+        score_run(T, ["none"] * 3, [], skip_initial_s=0)
+    with pytest.raises(ValueError, match="increasing"):
+        score_run(T[::-1], declared(), [], skip_initial_s=0)
+    with pytest.raises(ValueError, match="expected >= 0"):
+        score_run(T, declared(), [], skip_initial_s=-1)
+
+
+MODES4 = ("none", "aileron", "elevator", "aileron+elevator")
+
+
+@st.composite
+def scenario(draw):
+    n = draw(st.integers(2, 300))
+    dt = draw(st.sampled_from([0.01, 0.1, 0.5]))
+    t = np.arange(n) * dt
+    d = np.array(draw(st.lists(st.sampled_from(MODES4), min_size=n, max_size=n)),
+                 dtype=object)
+    span = n * dt
+    faults = []
+    for _ in range(draw(st.integers(0, 3))):
+        a = draw(st.floats(0, span))
+        b = a + draw(st.floats(dt / 10, span))
+        surf = draw(st.sampled_from(["aileron", "right_aileron", "elevator", "rudder"]))
+        faults.append(Fault(surf, "lock_in_place", a, b, position_rad=0.0))
+    skip = draw(st.floats(0, span))
+    grace = draw(st.sampled_from([0.0, 0.3, 2.0]))
+    return t, d, faults, skip, grace
+
+
+@settings(max_examples=300, deadline=None)
+@given(scenario())
+def test_false_alarm_supported_and_undeclared_time_add_up_to_the_flown_time(case):
+    t, d, faults, skip, grace = case
+    s = score_run(t, d, faults, skip_initial_s=skip, clear_grace_s=grace)
+    total = s["false_alarm_time_s"] + s["supported_time_s"] + s["undeclared_time_s"]
+    assert math.isclose(total, s["flown_s"], abs_tol=1e-5)
+    # false alarms are disjoint, ordered, after the skip, and each one mode
+    prev = -math.inf
+    for a in s["false_alarms"]:
+        # outputs carry 6 decimals
+        assert a["start_s"] >= max(prev, skip - 1e-6) and a["end_s"] >= a["start_s"]
+        assert a["mode"] != "none"
+        prev = a["end_s"]
+    for f in s["faults"]:
+        if f["reached"] and f["detected"]:
+            assert f["detection_delay_s"] >= 0
+            assert f["delay_s"] <= f["detection_delay_s"]
+        if f["reached"] and f.get("coverage") is not None:
+            assert 0 <= f["coverage"] <= 1
+
+
+def _run(status, faults=(), flown=100.0, n_fa=0, t_fa=0.0, run=0):
+    return {"run": run, "seed": run, "status": status, "reason": "" if status == "ok" else
+            "plant: left the envelope", "faults": list(faults), "flown_s": flown,
+            "false_alarm_count": n_fa, "false_alarm_time_s": t_fa}
+
+
+def _f(surface, detected, delay=None, first=None, standing="none", detectable=True,
+       misisolated=False, clear=0.5):
+    return {"surface": surface, "detectable": detectable, "reached": True,
+            "detected": detected, "detection_delay_s": delay,
+            "first_declaration": None if first is None else {"mode": first, "start_s": 0},
+            "misisolated": misisolated, "declared_at_onset": standing,
+            "time_to_clear_s": clear, "coverage": 0.5, "estimate_rms_deg": 0.1,
+            "capacity_db": -30.0}
+
+
+def test_sweep_aggregation_exact():
+    runs = [
+        _run("ok", [_f("aileron", True, 0.3, "aileron")], run=0),
+        _run("ok", [_f("left_aileron", True, 0.5, "elevator", misisolated=True)], run=1),
+        _run("ok", [_f("aileron", False, standing="aileron", clear=None)], run=2,
+             n_fa=1, t_fa=20.0),
+        _run("ok", [_f("elevator", False)], run=3),
+        _run("ok", [_f("rudder", False, first="aileron", detectable=False)], run=4,
+             n_fa=1, t_fa=4.0),
+        _run("ok", [], run=5, n_fa=2, t_fa=6.0),
+        _run("failed", [_f("elevator", True, 9.0, "elevator")], run=6),
+    ]
+    s = score_sweep(runs)
+    assert (s["runs"], s["ok"], s["failed"]) == (7, 6, 1)
+    assert s["failed_runs"] == [{"run": 6, "seed": 6, "reason": "plant: left the envelope"}]
+    a = s["surfaces"]["aileron"]
+    assert (a["faults"], a["detected"], a["misisolated"], a["standing_at_onset"]) == (3, 2, 1, 1)
+    assert a["detection_rate"] == 2 / 3 and a["misisolation_rate"] == 1 / 3
+    assert a["delay_s"]["max"] == 0.5 and a["delay_s"]["p50"] == 0.4
+    assert a["never_cleared"] == 1
+    e = s["surfaces"]["elevator"]
+    assert (e["faults"], e["detected"], e["detection_rate"]) == (1, 0, 0.0)
+    assert e["delay_s"] is None  # the failed run's 9 s delay is left out
+    assert s["surfaces"]["all"]["faults"] == 4 and s["undetectable_faults"] == 1
+    assert s["false_alarm_count"] == 4
+    assert s["false_alarms_per_hour"] == pytest.approx(4 / (600 / 3600))
+    assert s["false_alarm_time_fraction"] == pytest.approx(30 / 600)
+    assert s["confusion"] == {"aileron": {"aileron": 1, "elevator": 1, STANDING: 1},
+                              "elevator": {MISSED: 1}, "rudder": {"aileron": 1}}
+    assert (s["fault_free_runs"], s["fault_free_runs_with_false_alarm"]) == (1, 1)

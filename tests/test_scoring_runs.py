@@ -1,0 +1,146 @@
+"""The scoreboard on real runs: presets and the configuration in every output, and the cases
+that the old scoring got wrong (the scoreboard issue's list) as regression tests."""
+
+import copy
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from fdd_harness.plant import Plant
+from fdd_harness.scenario import ScenarioError, config_sha256, validate_mapping
+from fdd_harness.simulate import bank_config, run_scenario
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def scenario(name, **fdd):
+    data = yaml.safe_load((ROOT / "scenarios" / f"{name}.yaml").read_text())
+    data.setdefault("fdd", {}).update(fdd)
+    return data
+
+
+def test_presets_fill_and_fields_override():
+    base = {"name": "x", "duration_s": 10}
+    paper = validate_mapping({**base, "fdd": {"preset": "paper"}}, "t").fdd
+    assert (paper.use_alpha_term, paper.cross_feed) == (False, "estimate")
+    robust = validate_mapping(base, "t").fdd  # the default
+    assert (robust.preset, robust.use_alpha_term, robust.cross_feed) == ("robust", True,
+                                                                          "command")
+    mixed = validate_mapping({**base, "fdd": {"preset": "paper", "use_alpha_term": True}},
+                             "t").fdd
+    assert (mixed.preset, mixed.use_alpha_term, mixed.cross_feed) == ("paper", True,
+                                                                       "estimate")
+    with pytest.raises(ScenarioError, match=r"fdd\.preset: 'fast'"):
+        validate_mapping({**base, "fdd": {"preset": "fast"}}, "t")
+
+
+def test_every_setting_changes_the_config():
+    base = {"name": "x", "duration_s": 10}
+    variants = [base, {**base, "fdd": {"preset": "paper"}},
+                {**base, "fdd": {"maf_window": 21}},
+                {**base, "sensors": {"noise_std": {"velocity_mps": 0.03, "angle_deg": 0.02,
+                                                   "rate_dps": 0.02}}},
+                {**base, "faults": [{"surface": "aileron", "kind": "lock_in_place",
+                                     "start_s": 1, "end_s": 2}]},
+                {**base, "faults": [{"surface": "aileron", "kind": "lock_in_place",
+                                     "start_s": 1, "end_s": 2, "position_deg": 1}]},
+                {**base, "report": {"clear_grace_s": 1.0}},
+                {**base, "autopilot": {"targets": {"roll_deg": 5}}},
+                {**base, "seed": 1}]
+    hashes = {config_sha256(validate_mapping(v, "t").effective()) for v in variants}
+    assert len(hashes) == len(variants)
+    scn = validate_mapping(base, "t")
+    assert scn.effective(seed=7)["seed"] == 7
+
+
+def test_assumed_noise_sets_r_and_leaves_the_sensors():
+    base = {"name": "x", "duration_s": 10,
+            "sensors": {"noise_std": {"velocity_mps": 0.5, "angle_deg": 0.4, "rate_dps": 0.3}}}
+    told = validate_mapping({**base, "fdd": {"assumed_noise_std": {
+        "velocity_mps": 0.02, "angle_deg": 0.02, "rate_dps": 0.02}}}, "t")
+    assert np.allclose(np.sqrt(np.diag(bank_config(told).R()))[:3], 0.02)
+    assert told.sensors.noise_std.velocity_mps == 0.5
+    default = validate_mapping(base, "t")
+    assert np.allclose(np.sqrt(np.diag(bank_config(default).R()))[:3], 0.5)
+    with pytest.raises(ScenarioError, match="assumed_noise_std.angle_deg"):
+        validate_mapping({**base, "fdd": {"assumed_noise_std": {
+            "velocity_mps": 0.02, "angle_deg": 0, "rate_dps": 0.02}}}, "t")
+
+
+@pytest.fixture(scope="module")
+def plant():
+    return Plant()
+
+
+@pytest.mark.slow
+def test_a_declaration_standing_before_onset_is_a_false_alarm(plant):
+    # right aileron locked at 4 deg over [30, 50] s at 45 m/s, the paper's classifier: the
+    # bank drifts into "aileron" long before the fault (it used to print "false alarms: 0")
+    data = {"name": "rlock45", "duration_s": 80, "seed": 0,
+            "initial": {"airspeed_mps": 45, "altitude_m": 300},
+            "faults": [{"surface": "right_aileron", "kind": "lock_in_place", "start_s": 30,
+                        "end_s": 50, "position_deg": 4}], "fdd": {"preset": "paper"}}
+    s = run_scenario(validate_mapping(data, "t"), plant=plant).summary
+    f = s["faults"][0]
+    assert f["declared_at_onset"] == "aileron" and not f["detected"]
+    standing = [a for a in s["false_alarms"] if a["start_s"] < 30]
+    assert len(standing) == 1 and standing[0]["end_s"] == 30.0
+    assert standing[0]["start_s"] < 20.0  # recorded: about 11 s
+    assert s["false_alarm_count"] >= 1 and s["false_alarm_time_s"] > 10.0
+
+
+@pytest.mark.slow
+def test_a_latched_declaration_is_a_false_alarm_past_the_grace(plant):
+    scn = validate_mapping(scenario("paper_lip", preset="paper"), "paper_lip")
+    s = run_scenario(scn, plant=plant).summary
+    # independent count (the issue): three spans, 86 s in all; the aileron declaration of
+    # 30.30-95.03 s is false from 47 s (45 s + the 2 s grace) on
+    assert s["false_alarm_count"] == 3
+    assert s["false_alarm_time_s"] == pytest.approx(86.1, abs=0.2)
+    assert s["false_alarms"][0]["mode"] == "aileron"
+    assert s["false_alarms"][0]["start_s"] == 47.0
+    ail = s["faults"][0]
+    assert ail["detected"] and ail["time_to_clear_s"] > 40
+    # the same run with the robust preset: clean
+    clean = run_scenario(validate_mapping(scenario("paper_lip"), "t"), plant=plant).summary
+    assert clean["false_alarm_count"] == 0
+    assert all(f["detected"] and f["delay_s"] < 1.0 for f in clean["faults"])
+
+
+@pytest.mark.slow
+def test_isolated_as_and_delay_come_from_one_declaration(plant):
+    scn = validate_mapping(scenario("paper_floating_elevator", preset="paper"), "t")
+    s = run_scenario(scn, plant=plant).summary
+    f = s["faults"][0]
+    first = f["first_declaration"]
+    assert first["mode"] == f["isolated_as"]
+    assert f["delay_s"] == pytest.approx(first["start_s"] - f["start_s"], abs=1e-6)
+    assert first in s["declarations"]
+    # recorded: a 40 ms aileron declaration at 60.40 s, then elevator at 66.35 s
+    assert f["isolated_as"] == "aileron" and f["misisolated"]
+    assert f["detected"] and f["detection_delay_s"] > f["delay_s"]
+    assert any(a["mode"] == "aileron" and a["start_s"] == first["start_s"]
+               for a in s["false_alarms"])
+
+
+@pytest.mark.slow
+def test_rudder_fault_and_a_fault_never_reached(plant):
+    data = {"name": "rud", "duration_s": 40, "seed": 3,
+            "faults": [{"surface": "rudder", "kind": "lock_in_place", "start_s": 15,
+                        "end_s": 35, "position_deg": 8}]}
+    s = run_scenario(validate_mapping(data, "t"), plant=plant).summary
+    f = s["faults"][0]
+    assert f["detectable"] is False and f["isolated_as"] is None and not f["detected"]
+    during = [d for d in s["declarations"] if d["start_s"] < 37]
+    assert len(s["false_alarms"]) >= len(during)  # every declaration is a false alarm
+    # an elevator hard down from 1 s loses the aircraft before the second fault's onset
+    lost = copy.deepcopy(data)
+    lost["faults"] = [{"surface": "elevator", "kind": "lock_in_place", "start_s": 1,
+                       "end_s": 10, "position_deg": -25},
+                      {"surface": "aileron", "kind": "lock_in_place", "start_s": 30,
+                       "end_s": 35, "position_deg": 2}]
+    s = run_scenario(validate_mapping(lost, "t"), plant=plant).summary
+    assert s["status"] == "failed"
+    assert s["faults"][1]["reached"] is False and "detected" not in s["faults"][1]

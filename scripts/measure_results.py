@@ -2,7 +2,8 @@
 scenarios over seeds 1-5 and the shipped sweeps, each with the ``paper`` and the ``robust``
 preset. Prints markdown tables (and, with --json, the sweep summaries as JSON lines).
 
-Usage: .venv/bin/python scripts/measure_results.py [--no-sweeps] [--json]
+Usage: .venv/bin/python scripts/measure_results.py [--no-scenarios] [--no-sweeps] [--json]
+                                                   [--sweeps NAME,NAME]
 """
 
 from __future__ import annotations
@@ -23,7 +24,8 @@ from fdd_harness.sweep import run_sweep
 ROOT = Path(__file__).resolve().parents[1]
 PRESETS = ("paper", "robust")
 SCENARIOS = ("paper_floating", "paper_lip", "no_fault")
-SWEEPS = ("noise_aileron", "noise_elevator", "detection_stats")
+SWEEPS = ("noise_aileron", "noise_elevator", "noise_aileron_wide", "noise_elevator_wide",
+          "detection_stats")
 SEEDS = range(1, 6)
 
 
@@ -84,13 +86,13 @@ def _d(stats, key):
     return "-" if not stats else f"{stats[key]:.2f}"
 
 
-def sweeps(as_json: bool) -> None:
+def sweeps(as_json: bool, names=SWEEPS) -> None:
     print()
     print("| sweep | preset | faults (ok runs) | detection | misisolation | standing at onset |"
           " delay p50 / p95 / max (s) | false alarms per hour | false-alarm time | "
           "RMS max (deg) | capacity max (dB) | tolerable noise (ours; paper) | failed |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
-    for name in SWEEPS:
+    for name in names:
         for preset in PRESETS:
             path = ROOT / "scenarios" / "sweeps" / f"{name}.yaml"
             spec = yaml.safe_load(path.read_text())
@@ -128,6 +130,9 @@ def sweeps(as_json: bool) -> None:
 
 
 if __name__ == "__main__":
-    scenarios()
+    if "--no-scenarios" not in sys.argv:
+        scenarios()
     if "--no-sweeps" not in sys.argv:
-        sweeps("--json" in sys.argv)
+        only = sys.argv[sys.argv.index("--sweeps") + 1].split(",") if "--sweeps" in sys.argv \
+            else SWEEPS
+        sweeps("--json" in sys.argv, only)

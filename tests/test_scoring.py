@@ -291,3 +291,28 @@ def test_sweep_aggregation_exact():
     assert s["confusion"] == {"aileron": {"aileron": 1, "elevator": 1, STANDING: 1},
                               "elevator": {MISSED: 1}, "rudder": {"aileron": 1}}
     assert (s["fault_free_runs"], s["fault_free_runs_with_false_alarm"]) == (1, 1)
+
+
+def test_edges_are_compared_as_reported_not_in_raw_floats():
+    # sample times k * 0.01 carry float error (7085 * 0.01 = 70.85000000000001); window
+    # edges too (22.95 + 0.31 = 23.259999999999998): both are compared rounded to 1 us
+    t = np.arange(0, 9001) * 0.01
+    ail = Fault("aileron", "lock_in_place", 40.0, 60.0, position_rad=0.0)
+    d = declared(("aileron", 70.85, 70.93), t=np.round(t, 6))
+    f = run(d, [ail], t=t, grace=10.85)["faults"][0]
+    assert f["detected"] and f["delay_s"] == 30.85
+    elev = Fault("elevator", "lock_in_place", 7.0, 22.95, position_rad=0.0)
+    d = declared(("elevator", 23.26, 23.91), t=np.round(t, 6))
+    f = run(d, [elev], t=t, grace=0.31)["faults"][0]
+    assert f["detected"] and f["delay_s"] == 16.26
+    # support ends at 44.99 + 0.02 = 45.01: the sample at 45.01 is already unsupported
+    late = Fault("aileron", "lock_in_place", 30.0, 44.99, position_rad=0.0)
+    d = declared(("aileron", 31.0, 48.0), t=np.round(t, 6))
+    s = run(d, [late], t=t, grace=0.02)
+    assert spans_of(s["false_alarms"]) == [("aileron", 45.01, 48.0)]
+
+
+def test_the_last_sample_alone_is_no_span():
+    s = run(declared(("aileron", 100, 101)), [])
+    assert s["false_alarms"] == [] and s["declarations"] == []
+    assert s["false_alarm_count"] == 0

@@ -77,9 +77,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
         print(f"  {f['surface']} {f['kind']} [{f['start_s']:g}, {f['end_s']:g}] s: "
               f"{_fault_verdict(f)}")
     if "false_alarm_count" in s:
+        agree = "n/a" if s["agreement"] is None else f"{100 * s['agreement']:.1f} %"
         print(f"  false alarms: {s['false_alarm_count']} ({s['false_alarm_time_s']:.2f} s of "
-              f"{s['flown_s']:.1f} s flown); agreement with the true mode "
-              f"{100 * (s['agreement'] or 0):.1f} %")
+              f"{s['flown_s']:.1f} s flown); agreement with the true mode {agree}")
     print(f"report: {out.resolve()}")
     return 0 if outcome.ok else 1
 

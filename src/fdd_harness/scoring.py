@@ -7,7 +7,10 @@ mode at each sample (a mode names the surfaces it blames, joined by ``+``: ``non
 Time convention: the mode declared at sample ``k`` holds over ``[t_k, t_{k+1})``. A span of
 samples ``k0..k1`` is reported as ``[t_k0, t_{k1+1})`` (a span still standing at the end of the
 run ends at the run's last sample time). Durations are sums of those intervals, so
-false-alarm time + supported declared time + undeclared time = flown time, exactly.
+false-alarm time + supported declared time + undeclared time = flown time, exactly. The last
+sample holds for no time, so a span made of it alone is no span. Sample times and window
+edges are compared as they are reported, rounded to 1 us, so a declaration reported at
+70.85 s begins inside a window that ends at 70.85 s.
 
 The rules (the scoreboard issue):
 
@@ -84,6 +87,11 @@ def _r(x: float | None) -> float | None:
     return None if x is None else round(float(x), _NDIGITS)
 
 
+def _edge(x: float) -> float:
+    """A window edge, rounded as sample times are (22.95 + 0.31 is 23.26 here)."""
+    return round(float(x), _NDIGITS)
+
+
 class _Timeline:
     """Sample times with their interval ends and weights."""
 
@@ -91,8 +99,10 @@ class _Timeline:
         t = np.asarray(t_s, dtype=float)
         if t.ndim != 1 or len(t) == 0:
             raise ValueError(f"t_s: expected a non-empty 1-D array, got shape {t.shape}")
+        t = np.round(t, _NDIGITS)
         if len(t) > 1 and not np.all(np.diff(t) > 0):
-            raise ValueError("t_s: expected strictly increasing sample times")
+            raise ValueError("t_s: expected strictly increasing sample times (1 us apart at "
+                             "least)")
         self.t = t
         self.t_next = np.r_[t[1:], t[-1]]  # the last sample holds for no time
         self.end_s = float(t[-1])
@@ -131,7 +141,8 @@ def _spans(tl: _Timeline, d: np.ndarray, keep: np.ndarray) -> list[Span]:
         j = k
         while j + 1 < n and on[j + 1] and d[j + 1] == d[k]:
             j += 1
-        out.append(Span(str(d[k]), float(tl.t[k]), float(tl.t_next[j]), k, j))
+        if tl.t_next[j] > tl.t[k]:  # the last sample alone holds for no time
+            out.append(Span(str(d[k]), float(tl.t[k]), float(tl.t_next[j]), k, j))
         k = j + 1
     return out
 
@@ -142,7 +153,7 @@ def _surface_windows(faults: Sequence[Any], grace_s: float) -> dict[str, list[tu
     for f in faults:
         m = SURFACE_MODE[f.surface]
         if m is not None:
-            out[m].append((float(f.start_s), float(f.end_s) + grace_s))
+            out[m].append((_edge(f.start_s), _edge(float(f.end_s) + grace_s)))
     return out
 
 
@@ -156,7 +167,7 @@ def _in_windows(t: np.ndarray, windows: list[tuple]) -> np.ndarray:
 def true_modes(t_s: np.ndarray, faults: Sequence[Any]) -> np.ndarray:
     """The true mode at each sample: the mode surfaces with a fault active there
     (``start_s <= t < end_s``); a rudder fault is ``none``."""
-    t = np.asarray(t_s, dtype=float)
+    t = np.round(np.asarray(t_s, dtype=float), _NDIGITS)
     active = {s: _in_windows(t, w) for s, w in _surface_windows(faults, 0.0).items()}
     names = np.empty(len(t), dtype=object)
     names[:] = "none"
@@ -169,7 +180,7 @@ def true_modes(t_s: np.ndarray, faults: Sequence[Any]) -> np.ndarray:
 def supported(t_s: np.ndarray, declared: np.ndarray, faults: Sequence[Any],
               clear_grace_s: float) -> np.ndarray:
     """Whether the declared mode at each sample is supported (module docstring)."""
-    t = np.asarray(t_s, dtype=float)
+    t = np.round(np.asarray(t_s, dtype=float), _NDIGITS)
     d = np.asarray(declared, dtype=object)
     ok = {s: _in_windows(t, w) for s, w in _surface_windows(faults, clear_grace_s).items()}
     out = d != "none"
@@ -194,14 +205,14 @@ def score_fault(fault: Any, tl: _Timeline, d: np.ndarray, spans: list[Span], *,
                 truth_rad: np.ndarray | None = None) -> dict[str, Any]:
     """One fault's scores (module docstring); ``estimate_rad``/``truth_rad``: the monitored
     surface's estimate and true effective position, for the RMS and capacity factor."""
-    a, b = float(fault.start_s), float(fault.end_s)
+    a, b = _edge(fault.start_s), _edge(fault.end_s)
     mode = SURFACE_MODE[fault.surface]
     row: dict[str, Any] = {"surface": fault.surface, "kind": fault.kind, "start_s": _r(a),
                            "end_s": _r(b), "detectable": mode is not None,
                            "reached": tl.end_s >= a}
     if not row["reached"]:
         return row
-    hi = b + clear_grace_s
+    hi = _edge(b + clear_grace_s)
     begun = [sp for sp in spans if a <= sp.start_s <= hi]
     names = [sp for sp in begun if mode is not None and mode in mode_surfaces(sp.mode)]
     first = begun[0] if begun else None
@@ -259,11 +270,12 @@ def score_run(t_s: np.ndarray, declared: Sequence[str] | np.ndarray, faults: Seq
     d = _as_modes(declared, len(tl.t))
     spans = _spans(tl, d, np.ones(len(d), dtype=bool))
     sup = supported(tl.t, d, faults, clear_grace_s)
-    in_scope = (tl.t_next > skip_initial_s) | (tl.t >= skip_initial_s)
+    skip = _edge(skip_initial_s)
+    in_scope = tl.t_next > skip
     fa = []
     for sp in _spans(tl, d, in_scope & ~sup):
-        fa.append(Span(sp.mode, max(sp.start_s, skip_initial_s), sp.end_s, sp.k0, sp.k1))
-    w = tl.weights(skip_initial_s)
+        fa.append(Span(sp.mode, max(sp.start_s, skip), sp.end_s, sp.k0, sp.k1))
+    w = tl.weights(skip)
     declared_on = d != "none"
     est = estimates or {}
     rows = []
@@ -272,7 +284,7 @@ def score_run(t_s: np.ndarray, declared: Sequence[str] | np.ndarray, faults: Seq
         e, tr = est.get(m, (None, None)) if m is not None else (None, None)
         rows.append(score_fault(f, tl, d, spans, clear_grace_s=clear_grace_s,
                                 estimate_rad=e, truth_rad=tr))
-    after = tl.t >= skip_initial_s
+    after = tl.t >= skip
     truth = true_modes(tl.t, faults)
     return {
         "faults": rows,
@@ -281,7 +293,7 @@ def score_run(t_s: np.ndarray, declared: Sequence[str] | np.ndarray, faults: Seq
         "false_alarm_time_s": _r(sum(s.end_s - s.start_s for s in fa)),
         "supported_time_s": _r(float(np.sum(w[declared_on & sup]))),
         "undeclared_time_s": _r(float(np.sum(w[~declared_on]))),
-        "flown_s": _r(max(0.0, tl.end_s - skip_initial_s)),
+        "flown_s": _r(max(0.0, tl.end_s - skip)),
         "agreement": _r(float(np.mean(d[after] == truth[after]))) if after.any() else None,
         "declarations": [s.as_dict() for s in spans],
     }

@@ -114,7 +114,7 @@ BAD = {
                          ["duration_s", "missing"]),
     "unknown field": (dict(SHORT, duraton_s=5), ["duraton_s", "unknown field"]),
     "wrong type": (dict(SHORT, duration_s="long"), ["duration_s", "'long'"]),
-    "zero duration": (dict(SHORT, duration_s=0), ["duration_s", "0", "greater than 0"]),
+    "zero duration": (dict(SHORT, duration_s=0), ["duration_s", "0", "greater than or equal to 1"]),
     "negative dt": (dict(SHORT, dt_s=-0.01), ["dt_s", "-0.01"]),
     "zero noise": (dict(SHORT, sensors={"noise_std": {"velocity_mps": 0, "angle_deg": 0.02,
                                                       "rate_dps": 0.02}}),

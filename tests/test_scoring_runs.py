@@ -22,7 +22,7 @@ def scenario(name, **fdd):
 
 
 def test_presets_fill_and_fields_override():
-    base = {"name": "x", "duration_s": 10}
+    base = {"name": "x", "duration_s": 20}
     paper = validate_mapping({**base, "fdd": {"preset": "paper"}}, "t").fdd
     assert (paper.use_alpha_term, paper.cross_feed) == (False, "estimate")
     robust = validate_mapping(base, "t").fdd  # the default
@@ -37,7 +37,7 @@ def test_presets_fill_and_fields_override():
 
 
 def test_every_setting_changes_the_config():
-    base = {"name": "x", "duration_s": 10}
+    base = {"name": "x", "duration_s": 20}
     variants = [base, {**base, "fdd": {"preset": "paper"}},
                 {**base, "fdd": {"maf_window": 21}},
                 {**base, "sensors": {"noise_std": {"velocity_mps": 0.03, "angle_deg": 0.02,
@@ -56,7 +56,7 @@ def test_every_setting_changes_the_config():
 
 
 def test_assumed_noise_sets_r_and_leaves_the_sensors():
-    base = {"name": "x", "duration_s": 10,
+    base = {"name": "x", "duration_s": 20,
             "sensors": {"noise_std": {"velocity_mps": 0.5, "angle_deg": 0.4, "rate_dps": 0.3}}}
     told = validate_mapping({**base, "fdd": {"assumed_noise_std": {
         "velocity_mps": 0.02, "angle_deg": 0.02, "rate_dps": 0.02}}}, "t")

@@ -86,6 +86,7 @@ def test_interrupted_then_resumed_equals_uninterrupted(reference, tmp_path):
     part = tmp_path / "out"
     part.mkdir()
     # three runs done, the fourth half-written when the process died
+    (part / ".fdd-harness.json").write_bytes((out / ".fdd-harness.json").read_bytes())
     (part / "runs.csv").write_text("".join(lines[:4]) + lines[4][:10])
     run_sweep(f, part, workers=2, resume=True)
     pd.testing.assert_frame_equal(rows(part), rows(out))
@@ -222,11 +223,29 @@ def test_resume_refuses_another_sweeps_csv(reference, tmp_path):
     f, out, _ = reference
     other = tmp_path / "out"
     other.mkdir()
+    (other / ".fdd-harness.json").write_bytes((out / ".fdd-harness.json").read_bytes())
     (other / "runs.csv").write_text("run,seed,something_else\n0,1,2\n")
     with pytest.raises(ScenarioError, match="columns are not this sweep's"):
         run_sweep(f, other, resume=True)
     with pytest.raises(ScenarioError, match="use --resume"):
         run_sweep(f, out)
+    # the same columns, another sweep (another seed; or the file edited): refused
+    edited = tmp_path / "edited.yaml"
+    spec = yaml.safe_load(f.read_text())
+    spec["seed"] = 6
+    spec["base"] = str(f.parent / spec["base"])
+    edited.write_text(yaml.safe_dump(spec))
+    before = (out / "runs.csv").read_bytes()
+    with pytest.raises(ScenarioError, match="another sweep's runs"):
+        run_sweep(edited, out, resume=True)
+    assert (out / "runs.csv").read_bytes() == before
+    # a folder holding files of someone else's is refused, and left untouched
+    foreign = tmp_path / "foreign"
+    foreign.mkdir()
+    (foreign / "notes.txt").write_text("mine")
+    with pytest.raises(ScenarioError, match="not an fdd-harness output"):
+        run_sweep(f, foreign)
+    assert [p.name for p in foreign.iterdir()] == ["notes.txt"]
 
 
 def test_failed_runs_are_listed_and_left_out_of_every_rate(tmp_path):

@@ -1,20 +1,68 @@
 """The ``fdd-harness`` command line: parse, call the library, print. Nothing else here.
 
-Exit codes: 0 success, 1 a run that failed in simulation, 2 bad input or no trim.
+Exit codes: 0 success; 1 a run that failed in simulation; 2 bad input, argument or
+environment (one line per problem, nothing written); 3 an internal error (a bug: please
+report it); 130 interrupted (Ctrl-C or SIGTERM: nothing half-written, one line saying what
+was kept).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
+import signal
 import sys
 from collections.abc import Sequence
 
+ISSUES_URL = "the fdd-harness issue tracker (README: Reporting a bug)"
+EXIT_OK, EXIT_FAILED_RUN, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+MAX_SEED = 2**63 - 1
 
-def _print_errors(exc) -> None:
-    """Every line of a ScenarioError on stderr."""
-    for line in exc.errors:
+
+class UsageError(Exception):
+    """A bad argument or environment: exit 2 with these lines."""
+
+    def __init__(self, errors: list[str]) -> None:
+        super().__init__("\n".join(errors))
+        self.errors = errors
+
+
+def _print_errors(lines) -> None:
+    for line in lines:
         print(line, file=sys.stderr)
+
+
+def _seed(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected an integer 0 to 2**63-1") from None
+    if not 0 <= v <= MAX_SEED:
+        raise argparse.ArgumentTypeError(f"{v}: expected an integer 0 to 2**63-1")
+    return v
+
+
+def _workers(text: str) -> int:
+    from fdd_harness.sweep import MAX_WORKERS
+
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected 1 to {MAX_WORKERS}") from None
+    if not 1 <= v <= MAX_WORKERS:
+        raise argparse.ArgumentTypeError(f"{v}: expected 1 to {MAX_WORKERS} processes")
+    return v
+
+
+def _positive(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a number > 0") from None
+    if not (v > 0 and v < 1e6):
+        raise argparse.ArgumentTypeError(f"{v}: expected a number > 0")
+    return v
 
 
 def _cmd_trim(args: argparse.Namespace) -> int:
@@ -23,53 +71,69 @@ def _cmd_trim(args: argparse.Namespace) -> int:
     try:
         trim = Plant(args.aircraft).trim(args.airspeed_mps, args.altitude_m)
     except PlantError as exc:  # TrimError included: no trim there
-        print(f"fdd-harness trim: {exc}", file=sys.stderr)
-        return 2
+        raise UsageError([f"fdd-harness trim: {exc}"]) from None
     print(json.dumps(trim.as_dict()))
-    return 0
+    return EXIT_OK
+
+
+def _is_sweep_file(data) -> bool:
+    return isinstance(data, dict) and "base" in data and ("vary" in data or "runs" in data)
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
-    from fdd_harness.scenario import ScenarioError, load_scenario
+    from fdd_harness.scenario import ScenarioError, read_yaml, validate_mapping
+    from fdd_harness.sweep import load_sweep
 
     bad = 0
     for path in args.files:
         try:
-            load_scenario(path)
+            data = read_yaml(path)
+            if _is_sweep_file(data):
+                load_sweep(path)  # the sweep, its base and every expanded run
+            else:
+                validate_mapping(data, str(path))
         except ScenarioError as exc:
             bad += 1
-            _print_errors(exc)
+            _print_errors(exc.errors)
     if bad:
-        return 2
+        return EXIT_BAD_INPUT
     print("ok")
-    return 0
+    return EXIT_OK
+
+
+def _compile_note() -> None:
+    """Say so when the filter kernels will be compiled (first run only)."""
+    from pathlib import Path
+
+    from fdd_harness import bank_kernel
+
+    cache = Path(bank_kernel.__file__).parent / "__pycache__"
+    if not any(cache.glob("bank_kernel.*.nbi")):
+        print("compiling the filter kernels (first run only, about 15 s) ...", file=sys.stderr,
+              flush=True)
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
-    from fdd_harness.record import write_csv, write_json
+    from fdd_harness.record import OutputError, check_out_dir, replace_dir, write_csv, write_json
     from fdd_harness.scenario import ScenarioError, load_scenario
 
     try:
         scn = load_scenario(args.file)
-    except ScenarioError as exc:
-        _print_errors(exc)
-        return 2
+        out = check_out_dir(args.out, "run")  # before any work: a bad --out is exit 2 now
+    except (ScenarioError, OutputError) as exc:
+        raise UsageError(exc.errors) from None
+    _compile_note()
     from fdd_harness.simulate import run_scenario
 
-    out = Path(args.out)
     outcome = run_scenario(scn, seed=args.seed, scenario_file=str(args.file))
-    out.mkdir(parents=True, exist_ok=True)
-    if outcome.frame is not None:
-        write_csv(out / "timeseries.csv", outcome.frame)
-    else:  # nothing was flown: leave no older run's series beside this summary
-        (out / "timeseries.csv").unlink(missing_ok=True)
-    write_json(out / "summary.json", outcome.summary)
-    if outcome.frame is not None and not args.no_plots:
-        from fdd_harness.report import run_plots
+    with replace_dir(out, "run") as stage:  # the earlier output, if any, is replaced whole
+        if outcome.frame is not None:
+            write_csv(stage / "timeseries.csv", outcome.frame)
+        write_json(stage / "summary.json", outcome.summary)
+        if outcome.frame is not None and not args.no_plots:
+            from fdd_harness.report import run_plots
 
-        run_plots(out)
+            run_plots(stage)
     s = outcome.summary
     print(f"{s['scenario']} (preset {s['preset']}, seed {s['seed']}): {s['status']}"
           + (f" ({s['reason']})" if "reason" in s else ""))
@@ -81,7 +145,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         print(f"  false alarms: {s['false_alarm_count']} ({s['false_alarm_time_s']:.2f} s of "
               f"{s['flown_s']:.1f} s flown); agreement with the true mode {agree}")
     print(f"report: {out.resolve()}")
-    return 0 if outcome.ok else 1
+    return EXIT_OK if outcome.ok else EXIT_FAILED_RUN
 
 
 def _fault_verdict(f: dict) -> str:
@@ -117,67 +181,89 @@ def _cmd_report(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     out = Path(args.dir)
-    if (out / "runs.csv").is_file():
-        from fdd_harness.sweep_report import sweep_plots
+    try:
+        if (out / "runs.csv").is_file() and (out / "summary.json").is_file():
+            from fdd_harness.sweep_report import sweep_plots
 
-        written = sweep_plots(out)
-    elif (out / "timeseries.csv").is_file() and (out / "summary.json").is_file():
-        from fdd_harness.report import run_plots
+            written = sweep_plots(out)
+        elif (out / "timeseries.csv").is_file() and (out / "summary.json").is_file():
+            from fdd_harness.report import run_plots
 
-        written = run_plots(out)
-    else:
-        print(f"fdd-harness report: {out}: no timeseries.csv + summary.json (a run) or "
-              "runs.csv (a sweep) there", file=sys.stderr)
-        return 2
+            written = run_plots(out)
+        else:
+            raise UsageError([f"fdd-harness report: {out}: no timeseries.csv + summary.json "
+                              "(a run) or runs.csv + summary.json (a sweep) there"])
+    except (ValueError, KeyError, TypeError, IndexError) as exc:
+        # pandas, json and the plots on files that are not (or no longer) ours
+        raise UsageError([f"fdd-harness report: {out}: its files cannot be read as a run's "
+                          f"or a sweep's output ({type(exc).__name__}: "
+                          f"{str(exc).splitlines()[0][:120] if str(exc) else ''})"]) from None
     for p in written:
         print(p)
-    return 0
+    return EXIT_OK
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from fdd_harness.scenario import ScenarioError
-    from fdd_harness.sweep import run_sweep
+    from fdd_harness.sweep import SweepInterrupted, run_sweep
 
+    if not args.scheduler:
+        _compile_note()
     try:
         summary = run_sweep(args.file, args.out, workers=args.workers,
                             scheduler=args.scheduler, resume=args.resume)
     except ScenarioError as exc:
-        _print_errors(exc)
-        return 2
+        raise UsageError(exc.errors) from None
+    except SweepInterrupted as exc:
+        extra = f" --scheduler {args.scheduler}" if args.scheduler else ""
+        print(f"fdd-harness sweep: interrupted: {exc.saved} of {exc.total} runs saved in "
+              f"{exc.csv_path}; finish with: fdd-harness sweep {args.file} --out {args.out} "
+              f"--resume{extra}", file=sys.stderr)
+        return EXIT_INTERRUPTED
     print(json.dumps({k: summary[k] for k in ("sweep", "runs", "failed", "wall_s")}))
     print(f"report: {args.out}")
-    return 0
+    return EXIT_OK
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="fdd-harness", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        prog="fdd-harness",
+        description="Actuator fault detection and diagnosis (Yang et al., IFAC 2014) tested "
+                    "against a JSBSim truth plant: run YAML fault scenarios and Monte-Carlo "
+                    "sweeps, and draw their reports.",
+        epilog="Exit codes: 0 ok, 1 a simulation that failed, 2 bad input, 3 internal error, "
+               "130 interrupted.")
     parser.add_argument("--version", action="version", version=_version())
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("trim", help="trim level flight and print it as JSON")
     p.add_argument("--aircraft", default="arcaa_uas")
-    p.add_argument("--airspeed-mps", type=float, required=True)
-    p.add_argument("--altitude-m", type=float, required=True)
+    p.add_argument("--airspeed-mps", type=_positive, required=True)
+    p.add_argument("--altitude-m", type=_positive, required=True)
     p.set_defaults(func=_cmd_trim)
 
-    p = sub.add_parser("validate", help="check scenario files; print ok or every error")
+    p = sub.add_parser("validate", help="check scenario or sweep files; print ok or every "
+                       "error")
     p.add_argument("files", nargs="+", metavar="FILE")
     p.set_defaults(func=_cmd_validate)
 
     p = sub.add_parser("run", help="run one scenario: CSV, JSON summary and plots")
     p.add_argument("file", metavar="FILE")
-    p.add_argument("--out", required=True, metavar="DIR")
-    p.add_argument("--seed", type=int, default=None, help="override the scenario's seed")
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="a new or empty folder, or an earlier run's (replaced whole)")
+    p.add_argument("--seed", type=_seed, default=None, help="override the scenario's seed")
     p.add_argument("--no-plots", action="store_true")
     p.set_defaults(func=_cmd_run)
 
     p = sub.add_parser("sweep", help="Monte-Carlo sweep of a base scenario")
     p.add_argument("file", metavar="FILE")
     p.add_argument("--out", required=True, metavar="DIR")
-    p.add_argument("--workers", type=int, default=None, help="local processes (all cores)")
+    p.add_argument("--workers", type=_workers, default=None,
+                   help="local processes (default: all cores)")
     p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
                    help="run on this Dask distributed scheduler instead")
-    p.add_argument("--resume", action="store_true", help="do only the runs not in runs.csv")
+    p.add_argument("--resume", action="store_true",
+                   help="finish an interrupted sweep: only the runs not in runs.csv")
     p.set_defaults(func=_cmd_sweep)
 
     p = sub.add_parser("report", help="redraw the plots of a run or a sweep from its files")
@@ -192,10 +278,36 @@ def _version() -> str:
     return f"fdd-harness {__version__}"
 
 
+def _terminate(signum, frame) -> None:
+    raise KeyboardInterrupt(f"signal {signum}")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
-    return int(args.func(args))
+    args = parser.parse_args(argv)  # argparse exits 2 on bad arguments itself
+    signal.signal(signal.SIGTERM, _terminate)  # SIGTERM ends a run as Ctrl-C does
+    try:
+        return int(args.func(args))
+    except UsageError as exc:
+        _print_errors(exc.errors)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print(f"fdd-harness {args.command}: interrupted; nothing half-written (earlier "
+              "outputs are as they were)", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except OSError as exc:  # the environment: disk full, permissions, a vanished folder
+        where = f" {exc.filename}" if getattr(exc, "filename", None) else ""
+        print(f"fdd-harness {args.command}: cannot write or read{where}: "
+              f"{exc.strerror or exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except Exception as exc:  # a bug: say where to report it
+        if os.environ.get("FDD_HARNESS_DEBUG"):
+            raise
+        print(f"fdd-harness {args.command}: internal error: {type(exc).__name__}: "
+              f"{str(exc)[:200]}\n  this is a bug: please report it, with the command and "
+              f"its input files, to {ISSUES_URL}; FDD_HARNESS_DEBUG=1 shows the traceback",
+              file=sys.stderr)
+        return EXIT_INTERNAL
 
 
 if __name__ == "__main__":

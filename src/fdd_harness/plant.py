@@ -110,6 +110,11 @@ TX = {name: i for i, name in enumerate(TRUTH_NAMES)}
 _AILERON, _LEFT, _RIGHT = TX["aileron_rad"], TX["left_aileron_rad"], TX["right_aileron_rad"]
 
 
+#: Where level flight trims (measured: 17.5 to 65 m/s at 300 m for arcaa_uas).
+TRIM_ENVELOPE = ("arcaa_uas trims level flight from about 17.5 to 65 m/s at 300 m "
+                 "(probe with: fdd-harness trim --airspeed-mps V --altitude-m H)")
+
+
 class PlantError(RuntimeError):
     """JSBSim refused something (load, initial conditions, a step, a property)."""
 
@@ -273,7 +278,9 @@ class Plant:
                 self._fdm.do_trim(1)
         except Exception as exc:  # jsbsim raises TrimFailureError (a RuntimeError)
             raise TrimError(f"no level-flight trim for {self.aircraft} at "
-                            f"{airspeed_mps} m/s, {altitude_m} m: {exc}") from None
+                            f"{airspeed_mps} m/s, {altitude_m} m: JSBSim says "
+                            f"{str(exc).strip() or type(exc).__name__}; {TRIM_ENVELOPE}"
+                            ) from None
         vt = self.get("vt_fps") * FT_M
         alpha = math.degrees(self.get("alpha_rad"))
         throttle = self.get("throttle_cmd_norm")
@@ -281,7 +288,7 @@ class Plant:
                 or abs(alpha) > self.envelope.alpha_max_deg):
             raise TrimError(f"no level-flight trim for {self.aircraft} at {airspeed_mps} m/s, "
                             f"{altitude_m} m (got {vt:.2f} m/s, alpha {alpha:.1f} deg, "
-                            f"throttle {throttle:.3f})")
+                            f"throttle {throttle:.3f}); {TRIM_ENVELOPE}")
         # Fold the trim into plain commands: the autopilot writes totals from now on.
         elev = self.get("elevator_cmd_rad")
         ail = self.get("aileron_cmd_rad")

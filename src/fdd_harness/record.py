@@ -1,14 +1,50 @@
-"""Writing outputs atomically: a file appears whole or not at all."""
+"""Writing outputs: a file appears whole or not at all, and an output folder holds one
+output of ours or nothing.
+
+- :func:`atomic_write`: write a temporary file beside the target, then rename it into place;
+  the file gets the usual mode (``0666`` less the umask), not the temporary file's 0600.
+- :func:`check_out_dir`: an output folder is refused when it holds files that are not ours,
+  or another kind of output (a run's and a sweep's are told apart by the marker file
+  ``.fdd-harness.json``); leftover temporary files of ours are removed.
+- :func:`replace_dir`: a run's whole output is written into a staging folder beside the
+  target and swapped in, so an earlier output of ours is replaced whole (no stale plots) and
+  an interrupted write leaves the earlier one as it was.
+"""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
+import re
+import shutil
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
+
+MARKER = ".fdd-harness.json"
+_TMP_FILE = re.compile(r"^\..+\.[A-Za-z0-9_]{8}\.tmp$")  # atomic_write's temporary files
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+_UMASK = _umask()
+FILE_MODE = 0o666 & ~_UMASK  # 0644 under a 022 umask
+DIR_MODE = 0o777 & ~_UMASK
+
+
+class OutputError(ValueError):
+    """An output folder that cannot be used; ``errors`` holds one line per problem."""
+
+    def __init__(self, errors: list[str]) -> None:
+        super().__init__("\n".join(errors))
+        self.errors = errors
 
 
 def atomic_write(path: str | Path, write: Callable[[Path], None]) -> None:
@@ -18,6 +54,7 @@ def atomic_write(path: str | Path, write: Callable[[Path], None]) -> None:
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     os.close(fd)
     try:
+        os.chmod(tmp, FILE_MODE)
         write(Path(tmp))
         os.replace(tmp, path)
     except BaseException:
@@ -43,3 +80,83 @@ def write_json(path: str | Path, data: Any) -> None:
 
 def write_csv(path: str | Path, frame) -> None:
     atomic_write(path, lambda p: frame.to_csv(p, index=False, float_format="%.9g"))
+
+
+def read_marker(folder: Path) -> dict[str, Any] | None:
+    """The marker of an output folder of ours, or None."""
+    try:
+        data = json.loads((folder / MARKER).read_text())
+    except (OSError, ValueError):
+        return None
+    return data if isinstance(data, dict) and "kind" in data else None
+
+
+def write_marker(folder: Path, kind: str, **extra: Any) -> None:
+    write_json(folder / MARKER, {"kind": kind, "tool": "fdd-harness", **extra})
+
+
+def check_out_dir(out: str | Path, kind: str) -> Path:
+    """Check that ``out`` may receive an output of ``kind`` (``run`` or ``sweep``), before
+    any work is done; returns it as a Path. Raises :class:`OutputError` naming the folder."""
+    text = str(out)
+    if not text.strip():
+        raise OutputError(["--out: '': expected a folder name"])
+    path = Path(out)
+    for parent in [path, *path.parents]:  # a file where a folder is needed
+        if parent.exists() and not parent.is_dir():
+            what = "is" if parent == path else f"is under {parent}, which is"
+            raise OutputError([f"--out: {path}: {what} a file; expected a folder"])
+    if path.exists():
+        entries = sorted(p.name for p in path.iterdir())
+        marker = read_marker(path)
+        ours = [e for e in entries if e == MARKER or _TMP_FILE.match(e)]
+        foreign = [e for e in entries if e not in ours]
+        if marker is None and foreign:
+            shown = ", ".join(foreign[:3]) + (" ..." if len(foreign) > 3 else "")
+            raise OutputError([f"--out: {path}: holds files that are not an fdd-harness "
+                               f"output ({shown}); expected a new or empty folder, or one "
+                               "of our outputs"])
+        if marker is not None and marker.get("kind") != kind:
+            raise OutputError([f"--out: {path}: holds a {marker.get('kind')}'s output; a "
+                               f"{kind} needs another folder"])
+        remove_leftovers(path)
+    base = path if path.exists() else next(p for p in path.parents if p.exists())
+    if not os.access(base, os.W_OK | os.X_OK):
+        raise OutputError([f"--out: {path}: {base} is not writable"])
+    return path
+
+
+def remove_leftovers(folder: Path) -> None:
+    """Remove temporary files of ours that a killed write left behind."""
+    for p in folder.iterdir():
+        if p.is_file() and _TMP_FILE.match(p.name):
+            p.unlink(missing_ok=True)
+    for p in folder.parent.glob(f".{folder.name}.stage-*"):
+        shutil.rmtree(p, ignore_errors=True)
+    for p in folder.parent.glob(f".{folder.name}.old-*"):
+        shutil.rmtree(p, ignore_errors=True)
+
+
+@contextlib.contextmanager
+def replace_dir(out: Path, kind: str) -> Iterator[Path]:
+    """Yield a staging folder beside ``out``; on success it becomes ``out`` (an earlier
+    output of ours there is removed whole), on any error or interrupt it is removed and
+    ``out`` stays as it was."""
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    stage = Path(tempfile.mkdtemp(prefix=f".{out.name}.stage-", dir=out.parent))
+    try:
+        os.chmod(stage, DIR_MODE)
+        write_marker(stage, kind)
+        yield stage
+        old = None
+        if out.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.parent))
+            os.rmdir(old)
+            os.replace(out, old)
+        os.replace(stage, out)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+    except BaseException:
+        shutil.rmtree(stage, ignore_errors=True)
+        raise

@@ -24,8 +24,21 @@ from pydantic import (
 from fdd_harness.autopilot import PID, AutopilotGains
 from fdd_harness.bank import BankConfig
 from fdd_harness.faults import KINDS, SURFACE_SIDES, Fault
-from fdd_harness.paths import known_aircraft
+from fdd_harness.paths import aircraft_problems, known_aircraft
 from fdd_harness.scoring import DEFAULT_CLEAR_GRACE_S
+
+#: Documented limits (README "Limits"): what the tool accepts, and why.
+MAX_FILE_BYTES = 1_000_000  # a scenario or sweep file: far above any real one
+MAX_YAML_NODES = 20_000  # YAML nodes in one file (refuses "billion laughs" expansions)
+MAX_YAML_DEPTH = 40  # nesting depth
+MAX_DURATION_S = 3600.0  # one hour of flight
+DT_RANGE_S = (0.001, 0.02)  # the sample times the plant and bank fly (measured: README)
+MAX_STEPS = 400_000  # duration_s / dt_s: memory for the record, the bank and the CSV
+MIN_DURATION_S = 1.0
+MAX_WINDOW_SAMPLES = 10_000  # maf_window and confirm_samples
+MAX_NOISE = {"velocity_mps": 20.0, "angle_deg": 30.0, "rate_dps": 100.0, "airspeed_mps": 20.0,
+             "altitude_m": 100.0}
+MAX_SHOWN_CHARS = 60  # a bad value is shown at most this long in an error
 
 SURFACE_LIMIT_DEG = {"aileron": 15.0, "left_aileron": 15.0, "right_aileron": 15.0,
                      "elevator": 25.0, "rudder": 20.0}
@@ -39,19 +52,24 @@ class ScenarioError(ValueError):
         self.errors = errors
 
 
-class _Strict(BaseModel):
-    # strict: no silent coercion of "90" or true into numbers; finite numbers only
+class StrictModel(BaseModel):
+    """Configuration: strict types (no silent coercion of "90" or true into numbers), finite
+    numbers only, unknown keys forbidden, frozen."""
+
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
 
+_Strict = StrictModel
+
+
 class Initial(_Strict):
-    airspeed_mps: float = Field(30.0, gt=0)
-    altitude_m: float = Field(300.0, gt=0)
+    airspeed_mps: float = Field(30.0, gt=0, le=200)
+    altitude_m: float = Field(300.0, gt=0, le=20_000)
 
 
 class TargetsCfg(_Strict):
-    airspeed_mps: float | None = Field(None, gt=0)
-    altitude_m: float | None = Field(None, gt=0)
+    airspeed_mps: float | None = Field(None, gt=0, le=200)
+    altitude_m: float | None = Field(None, gt=0, le=20_000)
     roll_deg: float = Field(0.0, ge=-45, le=45)
 
 
@@ -90,9 +108,11 @@ class NoiseCfg(_Strict):
         if v is None:
             return v
         zero_ok = bool(info.context and info.context.get("allow_zero_noise"))
-        if not math.isfinite(v) or v < 0 or (v == 0 and not zero_ok):
+        top = MAX_NOISE[info.field_name]
+        if not math.isfinite(v) or v < 0 or (v == 0 and not zero_ok) or v > top:
             raise ValueError("expected a noise standard deviation > 0" +
-                             (" (0 allowed in a sweep)" if not zero_ok else " or 0"))
+                             (" (0 allowed in a sweep)" if not zero_ok else " or 0") +
+                             f" and at most {top:g}")
         return v
 
 
@@ -159,9 +179,9 @@ DEFAULT_PRESET = "robust"
 class AssumedNoiseCfg(_Strict):
     """The sensor noise the filters' R assumes (what the filters are told, not the truth)."""
 
-    velocity_mps: float = Field(gt=0)
-    angle_deg: float = Field(gt=0)
-    rate_dps: float = Field(gt=0)
+    velocity_mps: float = Field(gt=0, le=MAX_NOISE["velocity_mps"])
+    angle_deg: float = Field(gt=0, le=MAX_NOISE["angle_deg"])
+    rate_dps: float = Field(gt=0, le=MAX_NOISE["rate_dps"])
 
 
 class FddCfg(_Strict):
@@ -169,17 +189,17 @@ class FddCfg(_Strict):
     given beside it override it. Other defaults are :class:`fdd_harness.bank.BankConfig`'s."""
 
     preset: Literal["paper", "robust"] = DEFAULT_PRESET
-    maf_window: int = Field(_BANK.maf_window, ge=1)
-    ratio_threshold: float = Field(_BANK.ratio_threshold, gt=1)
+    maf_window: int = Field(_BANK.maf_window, ge=1, le=MAX_WINDOW_SAMPLES)
+    ratio_threshold: float = Field(_BANK.ratio_threshold, gt=1, le=1e12)
     confirm_probability: float = Field(_BANK.confirm_probability, gt=0, lt=1)
-    confirm_samples: int = Field(_BANK.confirm_samples, ge=1)
+    confirm_samples: int = Field(_BANK.confirm_samples, ge=1, le=MAX_WINDOW_SAMPLES)
     probability_floor: float = Field(_BANK.probability_floor, ge=0, lt=1 / 3)
     use_alpha_term: bool
     cross_feed: Literal["estimate", "command"]
-    q_velocity_mps: float = Field(_BANK.q_velocity_mps, gt=0)
-    q_rate_rad_s: float = Field(_BANK.q_rate_rad_s, gt=0)
-    q_angle_rad: float = Field(_BANK.q_angle_rad, gt=0)
-    q_surface_rad: float = Field(_BANK.q_surface_rad, gt=0)
+    q_velocity_mps: float = Field(_BANK.q_velocity_mps, gt=0, le=10)
+    q_rate_rad_s: float = Field(_BANK.q_rate_rad_s, gt=0, le=10)
+    q_angle_rad: float = Field(_BANK.q_angle_rad, gt=0, le=10)
+    q_surface_rad: float = Field(_BANK.q_surface_rad, gt=0, le=10)
     #: what R assumes; None: the scenario's sensor noise
     assumed_noise_std: AssumedNoiseCfg | None = None
 
@@ -195,16 +215,16 @@ class FddCfg(_Strict):
 
 
 class ReportCfg(_Strict):
-    skip_initial_s: float = Field(10.0, ge=0)
+    skip_initial_s: float = Field(10.0, ge=0, le=MAX_DURATION_S)
     #: a declaration is supported this long after its fault ends (the scoring contract)
-    clear_grace_s: float = Field(DEFAULT_CLEAR_GRACE_S, ge=0)
+    clear_grace_s: float = Field(DEFAULT_CLEAR_GRACE_S, ge=0, le=MAX_DURATION_S)
 
 
 class Scenario(_Strict):
     name: str = Field(pattern=r"^[A-Za-z0-9_-]+$")
-    duration_s: float = Field(gt=0)
-    dt_s: float = Field(0.01, gt=0, le=0.1)
-    seed: int = Field(0, ge=0)
+    duration_s: float = Field(ge=MIN_DURATION_S, le=MAX_DURATION_S)
+    dt_s: float = Field(0.01, ge=DT_RANGE_S[0], le=DT_RANGE_S[1])
+    seed: int = Field(0, ge=0, le=2**63 - 1)
     aircraft: str = "arcaa_uas"
     initial: Initial = Initial()
     autopilot: AutopilotCfg = AutopilotCfg()
@@ -221,17 +241,38 @@ class Scenario(_Strict):
     @field_validator("aircraft")
     @classmethod
     def _known_aircraft(cls, v: str) -> str:
-        known = known_aircraft()
+        try:
+            known = known_aircraft()
+        except FileNotFoundError as exc:
+            raise ValueError(str(exc)) from None
         if v not in known:
             raise ValueError(f"unknown aircraft; expected one of {known}")
+        problems = aircraft_problems(v)
+        if problems:
+            raise ValueError("the aircraft folder is incomplete: " + "; ".join(problems))
         return v
 
     @model_validator(mode="after")
-    def _faults_inside_the_run(self) -> Scenario:
+    def _consistent(self) -> Scenario:
+        steps = self.duration_s / self.dt_s
+        if steps > MAX_STEPS:
+            raise ValueError(f"duration_s {self.duration_s} at dt_s {self.dt_s} is "
+                             f"{steps:.0f} steps; at most {MAX_STEPS} are flown")
         for i, f in enumerate(self.faults):
             if f.start_s >= self.duration_s or f.end_s > self.duration_s:
                 raise ValueError(f"faults.{i}: window [{f.start_s}, {f.end_s}] s is outside "
                                  f"the run [0, {self.duration_s}] s")
+        for i, f in enumerate(self.faults):  # one fault per actuator at a time
+            for j, g in enumerate(self.faults[:i]):
+                shared = set(SURFACE_SIDES[f.surface]) & set(SURFACE_SIDES[g.surface])
+                if shared and f.start_s < g.end_s and g.start_s < f.end_s:
+                    raise ValueError(
+                        f"faults.{i} ({f.surface}, [{f.start_s}, {f.end_s}] s) overlaps "
+                        f"faults.{j} ({g.surface}, [{g.start_s}, {g.end_s}] s) on "
+                        f"{' and '.join(sorted(shared))}: one fault per actuator at a time")
+        if self.report.skip_initial_s >= self.duration_s:
+            raise ValueError(f"report.skip_initial_s {self.report.skip_initial_s} leaves "
+                             f"nothing of the {self.duration_s} s run to score")
         return self
 
     # -- conversions to the library's own types ------------------------------------------
@@ -259,17 +300,56 @@ class Scenario(_Strict):
         return data
 
 
+def shown(value: Any) -> str:
+    """A value as an error shows it: never more than ``MAX_SHOWN_CHARS`` characters."""
+    if isinstance(value, dict):
+        return "{...}"
+    if isinstance(value, list):
+        return f"[... {len(value)} items]" if len(value) > 3 else _cut(repr(value))
+    return _cut(repr(value))
+
+
+def _cut(text: str) -> str:
+    return text if len(text) <= MAX_SHOWN_CHARS else text[:MAX_SHOWN_CHARS - 3] + "..."
+
+
 def _format(where: str, err: dict[str, Any]) -> str:
     path = ".".join(str(p) for p in err["loc"]) or "(top level)"
     value = err.get("input")
-    shown = "{...}" if isinstance(value, dict) else repr(value)
+    shown_value = shown(value)
     msg = err["msg"].removeprefix("Value error, ")
     if err["type"] == "missing":
-        shown, msg = "missing", "a required field"
-
+        shown_value, msg = "missing", "a required field"
     if err["type"] == "extra_forbidden":
         msg = "unknown field (check the spelling)"
-    return f"{where}: {path}: {shown}: {msg}"
+    return f"{where}: {path}: {shown_value}: {_cut(msg) if len(msg) > 300 else msg}"
+
+
+def format_errors(where: str, exc: ValidationError) -> list[str]:
+    """One line per validation error: file, field path, value (shortened), expectation."""
+    return [_format(where, e) for e in exc.errors()]
+
+
+def default_section(keys: list[str]) -> Any:
+    """What a scenario section that a file leaves out holds by default, as data to merge
+    into (so a sweep may vary one field of a section its base leaves at its defaults):
+    a section that cannot be built from nothing gives its default values, anything else
+    ``{}`` (its fields' own defaults and presets then apply)."""
+    model: Any = Scenario
+    default: Any = None
+    for key in keys:
+        fields = getattr(model, "model_fields", None)
+        if not fields or key not in fields:
+            return {}
+        info = fields[key]
+        default = info.default
+        model = info.annotation
+    if isinstance(default, BaseModel):
+        try:
+            type(default).model_validate({})
+        except ValidationError:
+            return default.model_dump(mode="json")
+    return {}
 
 
 def validate_mapping(data: Any, where: str, *, allow_zero_noise: bool = False) -> Scenario:
@@ -279,19 +359,92 @@ def validate_mapping(data: Any, where: str, *, allow_zero_noise: bool = False) -
     try:
         return Scenario.model_validate(data, context={"allow_zero_noise": allow_zero_noise})
     except ValidationError as exc:
-        raise ScenarioError([_format(where, e) for e in exc.errors()]) from None
+        raise ScenarioError(format_errors(where, exc)) from None
+
+
+class _Loader(yaml.SafeLoader):
+    """Safe YAML with the hostile cases refused while the file is read, in bounded time and
+    memory: aliases (so no exponential expansion), duplicate keys, more than
+    ``MAX_YAML_NODES`` nodes, nesting deeper than ``MAX_YAML_DEPTH``."""
+
+    def __init__(self, stream: str) -> None:
+        super().__init__(stream)
+        self._depth = 0
+        self._nodes = 0
+
+    def compose_node(self, parent, index):  # noqa: D102 (PyYAML's hook)
+        if self.check_event(yaml.AliasEvent):
+            ev = self.peek_event()
+            raise yaml.YAMLError(f"line {ev.start_mark.line + 1}: aliases (*{_cut(ev.anchor)})"
+                                 " are not accepted: write the value out")
+        self._nodes += 1
+        self._depth += 1
+        if self._nodes > MAX_YAML_NODES:
+            raise yaml.YAMLError(f"more than {MAX_YAML_NODES} YAML nodes")
+        if self._depth > MAX_YAML_DEPTH:
+            raise yaml.YAMLError(f"nested deeper than {MAX_YAML_DEPTH} levels")
+        try:
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+
+    def construct_mapping(self, node, deep=False):  # noqa: D102
+        seen: dict[Any, int] = {}
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)
+            try:
+                hash(key)
+            except TypeError:
+                raise yaml.YAMLError(f"line {key_node.start_mark.line + 1}: a mapping key "
+                                     "must be a plain value") from None
+            if key in seen:
+                raise yaml.YAMLError(f"line {key_node.start_mark.line + 1}: duplicate key "
+                                     f"{shown(key)} (first on line {seen[key]})")
+            seen[key] = key_node.start_mark.line + 1
+        return super().construct_mapping(node, deep=deep)
+
+
+def read_text(path: str | Path) -> str:
+    """A configuration file's text: UTF-8, at most ``MAX_FILE_BYTES``; raises
+    :class:`ScenarioError` naming the file."""
+    p = Path(path)
+    try:
+        if p.is_dir():
+            raise ScenarioError([f"{p}: is a folder; expected a YAML file"])
+        with p.open("rb") as fh:
+            data = fh.read(MAX_FILE_BYTES + 1)
+    except OSError as exc:
+        raise ScenarioError([f"{p}: cannot read: {exc.strerror}"]) from None
+    if len(data) > MAX_FILE_BYTES:
+        raise ScenarioError([f"{p}: larger than {MAX_FILE_BYTES} bytes; expected a scenario "
+                             "or sweep file"])
+    if data.startswith((b"\xff\xfe", b"\xfe\xff")):
+        raise ScenarioError([f"{p}: UTF-16 text; expected UTF-8 (re-save it as UTF-8)"])
+    if b"\x00" in data:
+        raise ScenarioError([f"{p}: binary data (NUL bytes); expected a YAML text file"])
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise ScenarioError([f"{p}: not UTF-8 text (byte {exc.start}); expected a UTF-8 "
+                             "YAML file"]) from None
 
 
 def read_yaml(path: str | Path) -> Any:
+    """Read one YAML file safely (:class:`_Loader`); raises :class:`ScenarioError`."""
     p = Path(path)
+    text = read_text(p)
     try:
-        text = p.read_text()
-    except OSError as exc:
-        raise ScenarioError([f"{p}: cannot read: {exc.strerror}"]) from None
-    try:
-        return yaml.safe_load(text)
+        loader = _Loader(text)
+        try:
+            return loader.get_single_data()
+        finally:
+            loader.dispose()
     except yaml.YAMLError as exc:
-        raise ScenarioError([f"{p}: not valid YAML: {str(exc).splitlines()[0]}"]) from None
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise ScenarioError([f"{p}: not valid YAML: {_cut(first) if len(first) > 200 else first}"
+                             ]) from None
+    except RecursionError:
+        raise ScenarioError([f"{p}: nested too deeply"]) from None
 
 
 def load_scenario(path: str | Path) -> Scenario:

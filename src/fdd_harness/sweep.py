@@ -10,17 +10,29 @@ from __future__ import annotations
 
 import copy
 import csv
+import hashlib
+import json
 import os
+import signal
 import sys
+import threading
 import time
 from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import Field, ValidationError, model_validator
 
-from fdd_harness.scenario import ScenarioError, read_yaml, validate_mapping
+from fdd_harness.scenario import (
+    ScenarioError,
+    StrictModel,
+    default_section,
+    format_errors,
+    read_yaml,
+    shown,
+    validate_mapping,
+)
 
 #: Per-fault columns ``f{j}_{field}`` of runs.csv: the scoring contract's per-fault fields
 #: (the first declaration flattened to its mode and start).
@@ -32,13 +44,15 @@ FAULT_FIELDS = ("surface", "kind", "start_s", "end_s", "detectable", "reached",
 RUN_FIELDS = ("flown_s", "false_alarm_count", "false_alarm_time_s", "supported_time_s",
               "undeclared_time_s", "agreement")
 POOL_RESTARTS = 2  # a local worker process that dies: its runs go to a fresh pool
+MAX_RUNS = 10_000  # runs in one sweep (documented limit)
+MAX_WORKERS = 256
+SCHEDULER_TIMEOUT_S = 5.0
 
 
-class Dist(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-    linspace: tuple[float, float] | None = None
-    uniform: tuple[float, float] | None = None
-    choice: list[Any] | None = Field(None, min_length=1)
+class Dist(StrictModel):
+    linspace: list[float] | None = Field(None, min_length=2, max_length=2)
+    uniform: list[float] | None = Field(None, min_length=2, max_length=2)
+    choice: list[Any] | None = Field(None, min_length=1, max_length=1000)
 
     @model_validator(mode="after")
     def _one(self) -> Dist:
@@ -51,13 +65,12 @@ class Dist(BaseModel):
         return self
 
 
-class SweepSpec(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+class SweepSpec(StrictModel):
     name: str = Field(pattern=r"^[A-Za-z0-9_-]+$")
-    base: str
-    runs: int = Field(gt=0)
-    seed: int = Field(0, ge=0)
-    vary: dict[str, Dist] = {}
+    base: str = Field(pattern=r"(?i)\.ya?ml$")
+    runs: int = Field(gt=0, le=MAX_RUNS)
+    seed: int = Field(0, ge=0, le=2**63 - 1)
+    vary: dict[str, Dist] = Field({}, max_length=100)
     capacity_threshold_db: float = -13.97
 
 
@@ -76,8 +89,9 @@ def _set_path(data: dict, path: str, value: Any) -> None:
         if last:
             node[key] = value
         else:
-            if isinstance(node, dict) and key not in node:
-                node[key] = {}
+            if isinstance(node, dict) and node.get(key) is None:
+                # a section the base leaves at its defaults: merge into those
+                node[key] = default_section(keys[: i + 1])
             node = node[key]
 
 
@@ -90,12 +104,13 @@ def load_sweep(path: str | Path) -> tuple[SweepSpec, list[dict]]:
     try:
         spec = SweepSpec.model_validate(raw)
     except ValidationError as exc:
-        raise ScenarioError([f"{path}: {'.'.join(map(str, e['loc']))}: {e.get('input')!r}: "
-                             f"{e['msg'].removeprefix('Value error, ')}"
-                             for e in exc.errors()]) from None
+        errors = format_errors(str(path), exc)
+        raise ScenarioError([e.replace("String should match pattern '(?i)\\.ya?ml$'",
+                                       "expected a .yaml scenario file") for e in errors]
+                            ) from None
     base_path = (path.parent / spec.base).resolve()
     if not base_path.is_file():
-        raise ScenarioError([f"{path}: base: {spec.base!r}: no such scenario file "
+        raise ScenarioError([f"{path}: base: {shown(spec.base)}: no such scenario file "
                              f"({base_path})"])
     base = read_yaml(base_path)
     validate_mapping(base, str(base_path))
@@ -104,7 +119,7 @@ def load_sweep(path: str | Path) -> tuple[SweepSpec, list[dict]]:
         try:
             _set_path(copy.deepcopy(base), key, None)
         except KeyError as exc:
-            errors.append(f"{path}: vary.{key}: no such field in the base scenario "
+            errors.append(f"{path}: vary.{key[:80]}: no such field in the base scenario "
                           f"({exc.args[0]})")
     if errors:
         raise ScenarioError(errors)
@@ -205,9 +220,31 @@ def done_runs(csv_path: Path) -> set[int]:
         return {int(r["run"]) for r in csv.DictReader(fh) if r.get("run", "").isdigit()}
 
 
+def _worker_init(parent_pid: int) -> None:
+    """In each local worker: leave Ctrl-C to the parent (which stops the pool), and die
+    with the parent whatever kills it (PR_SET_PDEATHSIG on Linux, and a watchdog)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+    def watch() -> None:
+        while True:
+            if os.getppid() != parent_pid:
+                os._exit(1)
+            time.sleep(0.5)
+
+    threading.Thread(target=watch, daemon=True).start()
+
+
 def _executor_local(todo: list[dict], workers: int) -> Iterable[dict]:
     """Runs on a local process pool. If a worker process dies (the pool breaks), the runs
-    it took down are given to a fresh pool, so none is lost and none written twice."""
+    it took down are given to a fresh pool, so none is lost and none written twice. On
+    Ctrl-C (or the generator's close) the workers are stopped at once."""
     from concurrent.futures import ProcessPoolExecutor, as_completed
     from concurrent.futures.process import BrokenProcessPool
     from multiprocessing import get_context
@@ -215,14 +252,20 @@ def _executor_local(todo: list[dict], workers: int) -> Iterable[dict]:
     pending = list(todo)
     for attempt in range(POOL_RESTARTS + 1):
         lost: list[dict] = []
-        with ProcessPoolExecutor(max_workers=workers,
-                                 mp_context=get_context("spawn")) as pool:
+        pool = ProcessPoolExecutor(max_workers=min(workers, len(pending)),
+                                   mp_context=get_context("spawn"),
+                                   initializer=_worker_init, initargs=(os.getpid(),))
+        try:
             futures = {pool.submit(run_one, r): r for r in pending}
             for fut in as_completed(futures):
                 try:
                     yield fut.result()
                 except BrokenProcessPool:
                     lost.append(futures[fut])
+        except BaseException:
+            _stop_pool(pool)
+            raise
+        pool.shutdown(wait=True)
         if not lost:
             return
         pending = lost
@@ -232,58 +275,131 @@ def _executor_local(todo: list[dict], workers: int) -> Iterable[dict]:
                        f"{POOL_RESTARTS + 1} times on this run"}
 
 
-def _executor_dask(todo: list[dict], scheduler: str) -> Iterable[dict]:
-    from distributed import Client, as_completed
+def _stop_pool(pool) -> None:
+    """Terminate a process pool's workers now (no waiting for their runs)."""
+    procs = list(getattr(pool, "_processes", {}).values())
+    for p in procs:
+        try:
+            p.terminate()
+        except (OSError, AttributeError):
+            pass
+    pool.shutdown(wait=False, cancel_futures=True)
+    for p in procs:
+        p.join(timeout=2)
 
-    with Client(scheduler, timeout="20s") as client:
+
+def _executor_dask(todo: list[dict], scheduler: str) -> Iterable[dict]:
+    """Runs on a Dask cluster. Connects at once (an unreachable scheduler is a
+    :class:`ScenarioError` within ``SCHEDULER_TIMEOUT_S``), then yields rows."""
+    from distributed import Client
+
+    try:
+        client = Client(scheduler, timeout=f"{SCHEDULER_TIMEOUT_S}s")
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise ScenarioError([f"--scheduler: {shown(scheduler)}: cannot reach a Dask scheduler "
+                             f"there within {SCHEDULER_TIMEOUT_S:g} s ({type(exc).__name__})"]
+                            ) from None
+    return _dask_rows(client, todo)
+
+
+def _dask_rows(client, todo: list[dict]) -> Iterable[dict]:
+    from distributed import as_completed
+
+    try:
         futures = client.map(run_one, todo, pure=False, retries=2)
         for fut in as_completed(futures):
             yield fut.result()
+    finally:
+        client.close()
+
+
+class SweepInterrupted(Exception):
+    """Ctrl-C or SIGTERM during a sweep: what was saved, and how to finish it."""
+
+    def __init__(self, saved: int, total: int, csv_path: Path) -> None:
+        super().__init__(f"{saved} of {total} runs saved in {csv_path}")
+        self.saved, self.total, self.csv_path = saved, total, csv_path
+
+
+def runs_sha256(runs: list[dict]) -> str:
+    """The identity of a sweep: a hash of its expanded runs (index, seed, whole scenario),
+    so another seed, range, base or an edited file is another sweep."""
+    data = [{"run": r["run"], "seed": r["seed"], "scenario": r["scenario"]} for r in runs]
+    text = json.dumps(data, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(text.encode()).hexdigest()
 
 
 def run_sweep(sweep_file: str | Path, out_dir: str | Path, *, workers: int | None = None,
               scheduler: str | None = None, resume: bool = False,
               progress: Callable[[int, int], Any] | None = None) -> dict:
     """Run (or finish, with ``resume``) a sweep; returns the summary. Rows are appended and
-    flushed to ``runs.csv`` as runs finish; at the end it is rewritten in run order."""
-    from fdd_harness.record import write_json
+    flushed to ``runs.csv`` as runs finish; at the end it is rewritten in run order.
+
+    Raises :class:`ScenarioError` for bad input (files, arguments, the output folder, an
+    unreachable scheduler) before any run, and :class:`SweepInterrupted` on Ctrl-C."""
+    from fdd_harness.record import OutputError, check_out_dir, read_marker, write_json, write_marker
     from fdd_harness.sweep_stats import summarise
 
+    if workers is not None and not 1 <= workers <= MAX_WORKERS:
+        raise ScenarioError([f"--workers: {workers}: expected 1 to {MAX_WORKERS} processes"])
     spec, runs = load_sweep(sweep_file)
-    out = Path(out_dir)
+    try:
+        out = check_out_dir(out_dir, "sweep")
+    except OutputError as exc:
+        raise ScenarioError(exc.errors) from None
+    ident = runs_sha256(runs)
     csv_path = out / "runs.csv"
     cols = columns(spec, runs)
-    if csv_path.exists() and not resume:
-        raise ScenarioError([f"{csv_path} exists: use --resume to finish that sweep, or "
-                             "another --out"])
-    out.mkdir(parents=True, exist_ok=True)
-    if csv_path.exists():  # a row cut short by a crash is not a done run
+    if csv_path.is_file():  # a row cut short by a crash is not a done run
         _drop_partial_last_line(csv_path)
+    done = done_runs(csv_path)
+    if done:
+        marker = read_marker(out) or {}
+        if not resume:
+            raise ScenarioError([f"{out}: holds {len(done)} finished runs of a sweep: use "
+                                 "--resume to finish it, or another --out"])
+        if marker.get("runs_sha256") != ident:
+            raise ScenarioError([f"{out}: --resume: it holds another sweep's runs (the runs "
+                                 f"{sweep_file} expands to differ: another seed, range or "
+                                 "base, or an edited file); use another --out"])
         with csv_path.open(newline="") as fh:
             header = next(csv.reader(fh), [])
         if header != cols:
             raise ScenarioError([f"{csv_path}: its columns are not this sweep's "
-                                 f"({sweep_file}); expected {cols}, found {header}"])
-    done = done_runs(csv_path) if resume else set()
+                                 f"({sweep_file}); use another --out"])
+    else:  # nothing finished (new, or a start that failed or was killed): start afresh
+        _clear_outputs(out)
+    source = None
     todo = [r for r in runs if r["run"] not in done]
+    if todo and scheduler:
+        source = _executor_dask(todo, scheduler)  # connects now: a bad address is exit 2
+    out.mkdir(parents=True, exist_ok=True)
+    write_marker(out, "sweep", runs_sha256=ident, sweep_file=str(sweep_file),
+                 runs=len(runs))
     t0 = time.perf_counter()
-    new_file = not csv_path.exists()
-    with csv_path.open("a", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=cols, extrasaction="ignore")
-        if new_file:
-            w.writeheader()
+    saved = len(done)
+    try:
         if todo:
-            source = (_executor_dask(todo, scheduler) if scheduler else
-                      _executor_local(todo, workers or os.cpu_count() or 1))
+            if source is None:
+                source = _executor_local(todo, workers or os.cpu_count() or 1)
             bar = _bar(len(todo))
-            for row in source:
-                w.writerow(row)
-                fh.flush()
-                os.fsync(fh.fileno())
-                bar.update(1)
-                if progress:
-                    progress(bar.n, len(todo))
+            with csv_path.open("a", newline="") as fh:
+                w = csv.DictWriter(fh, fieldnames=cols, extrasaction="ignore")
+                if fh.tell() == 0:
+                    w.writeheader()
+                for row in source:
+                    w.writerow(row)
+                    fh.flush()
+                    os.fsync(fh.fileno())
+                    saved += 1
+                    bar.update(1)
+                    if progress:
+                        progress(bar.n, len(todo))
             bar.close()
+    except KeyboardInterrupt:
+        if source is not None:
+            source.close()
+        raise SweepInterrupted(saved, len(runs), csv_path) from None
     _rewrite_sorted(csv_path, cols)
     summary = summarise(spec, csv_path, wall_s=time.perf_counter() - t0,
                         sweep_file=str(sweep_file), extra=_provenance(spec, sweep_file))
@@ -292,6 +408,15 @@ def run_sweep(sweep_file: str | Path, out_dir: str | Path, *, workers: int | Non
 
     sweep_plots(out)
     return summary
+
+
+def _clear_outputs(out: Path) -> None:
+    """Remove a sweep folder's earlier outputs of ours (never other files)."""
+    import shutil
+
+    for name in ("runs.csv", "summary.json"):
+        (out / name).unlink(missing_ok=True)
+    shutil.rmtree(out / "plots", ignore_errors=True)
 
 
 def _provenance(spec: SweepSpec, sweep_file: str | Path) -> dict[str, Any]:

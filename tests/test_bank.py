@@ -61,6 +61,11 @@ def test_compiled_bank_equals_the_reference_path(plant):
         np.testing.assert_array_equal(fast.declared, ref.declared)
         np.testing.assert_allclose(fast.fused, ref.fused, rtol=0, atol=1e-9)
         assert fast.declared.max() > 0  # the compared runs do reach a declaration
+        # chunked (as Ctrl-C needs) equals one call, bit for bit, whatever the chunk
+        for chunk in (1, 7, 333, len(rec.t_s)):
+            part = run_bank(rec.meas, rec.cmd, PARAMS, DT, cfg, chunk_steps=chunk)
+            for name in ("states", "raw", "filtered", "decided", "declared", "repairs"):
+                np.testing.assert_array_equal(getattr(part, name), getattr(fast, name))
 
 
 def test_own_model_aileron_stuck_3_deg_off_is_declared_aileron():

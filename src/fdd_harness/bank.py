@@ -16,7 +16,7 @@ import numpy as np
 
 from fdd_harness import classifier as clf
 from fdd_harness import ukf
-from fdd_harness.bank_kernel import NMAX, run_bank_kernel
+from fdd_harness.bank_kernel import NMAX, bank_chunk, bank_start, bank_weights
 from fdd_harness.model import N_STATES, step_into
 
 M = N_STATES
@@ -141,21 +141,48 @@ def _check(meas: np.ndarray, cmd: np.ndarray) -> None:
         raise ValueError(f"cmd: expected ({len(meas)}, 4), got {cmd.shape}")
 
 
+#: Steps per compiled call: Python checks for Ctrl-C between chunks (about 30 ms apart), so
+#: the compiled loop is never interrupted from inside and a run stops within a chunk.
+CHUNK_STEPS = 2000
+
+
 def run_bank(meas: np.ndarray, cmd: np.ndarray, params: np.ndarray, dt_s: float,
-             cfg: BankConfig) -> BankResult:
+             cfg: BankConfig, chunk_steps: int = CHUNK_STEPS) -> BankResult:
     """The compiled bank over a whole record. ``meas[:, :8]`` are the measured states;
-    ``cmd[k] = [da, de, dr, throttle]`` applied over (k-1, k]."""
+    ``cmd[k] = [da, de, dr, throttle]`` applied over (k-1, k]. Run in chunks of
+    ``chunk_steps`` (the result does not depend on it)."""
     _check(meas, cmd)
+    if chunk_steps < 1:
+        raise ValueError(f"chunk_steps {chunk_steps}: expected >= 1")
     z = np.ascontiguousarray(meas[:, :M], dtype=np.float64)
     c = np.ascontiguousarray(cmd, dtype=np.float64)
-    x0 = initial_states(z, c)
-    x0[0, M] = 0.0
-    out = run_bank_kernel(z, c, params, float(dt_s), x0, cfg.P0(), cfg.Q(), cfg.R(),
-                          cfg.sigma_alpha, cfg.sigma_beta, cfg.sigma_kappa,
-                          cfg.use_alpha_term, cfg.probability_floor, cfg.maf_window,
-                          cfg.ratio_threshold, cfg.confirm_probability, cfg.confirm_samples,
-                          cfg.cross_feed_estimates)
-    states, raw, filt, dec, declared, repairs, maha, status = out
+    n = len(z)
+    x = initial_states(z, c)
+    x[0, M] = 0.0
+    P = cfg.P0()
+    Q, R = cfg.Q(), cfg.R()
+    states = np.full((3, n, NMAX), np.nan)
+    raw = np.full((n, 3), np.nan)
+    filt = np.full((n, 3), np.nan)
+    dec = np.full((n, 3), np.nan)
+    declared = np.zeros(n, dtype=np.int64)
+    repairs = np.zeros((n, 3), dtype=np.int64)
+    maha = np.full((n, 3), np.nan)
+    p = np.empty(3)
+    hist = np.zeros((cfg.maf_window, 3))
+    run = np.zeros(2, dtype=np.int64)
+    wm0, wc0, wi, csq = bank_weights(cfg.sigma_alpha, cfg.sigma_beta, cfg.sigma_kappa)
+    bank_start(x, cfg.probability_floor, cfg.maf_window, states, raw, filt, dec, p, hist)
+    status = 0
+    for k0 in range(1, n, chunk_steps):
+        status = bank_chunk(k0, min(n, k0 + chunk_steps), z, c, params, float(dt_s), x, P,
+                            p, hist, run, Q, R, wm0, wc0, wi, csq, cfg.use_alpha_term,
+                            cfg.probability_floor, cfg.ratio_threshold,
+                            cfg.confirm_probability, cfg.confirm_samples,
+                            cfg.cross_feed_estimates, states, raw, filt, dec, declared,
+                            repairs, maha)
+        if status:
+            break
     states[0, :, M] = np.nan
     return BankResult(states, raw, filt, dec, declared, repairs, maha, int(status))
 

@@ -217,29 +217,9 @@ def _floor_normalise(p, floor):
 
 
 @numba.njit(cache=True)
-def run_bank_kernel(meas, cmd, prm, dt, x0, P0, Q, R, sp_alpha, sp_beta, sp_kappa,
-                    use_alpha_term, floor, window, ratio_threshold, confirm_p,
-                    confirm_n, cross_feed_estimates):
-    """Run the bank over a record.
-
-    meas: (n, 8) measured states; cmd: (n, 4) commands, ``cmd[k]`` applied over
-    (k-1, k]; x0: (3, 9) initial states; P0, Q: (3, 9, 9); R: (8, 8).
-    Returns (states (3, n, 9), raw, filtered, decided (n, 3), declared (n,), repairs (n, 3),
-    maha (n, 3), status) where status 0 is ok and k > 0 means a numerical failure at
-    step k. ``cross_feed_estimates``: each fault filter takes the other's latest surface
-    estimate (the paper); False: the command instead.
-    """
-    n_steps = meas.shape[0]
-    states = np.full((3, n_steps, NMAX), np.nan)
-    raw = np.full((n_steps, 3), np.nan)
-    filt = np.full((n_steps, 3), np.nan)
-    dec = np.full((n_steps, 3), np.nan)
-    declared = np.zeros(n_steps, dtype=np.int64)
-    repairs = np.zeros((n_steps, 3), dtype=np.int64)
-    maha_out = np.full((n_steps, 3), np.nan)
+def bank_weights(sp_alpha, sp_beta, sp_kappa):
+    """Van der Merwe sigma-point weights per filter: (wm0, wc0, wi, sqrt(n + lambda))."""
     dims = np.array([M, NMAX, NMAX])
-    x = x0.copy()
-    P = P0.copy()
     wm0 = np.empty(3)
     wc0 = np.empty(3)
     wi = np.empty(3)
@@ -251,6 +231,38 @@ def run_bank_kernel(meas, cmd, prm, dt, x0, P0, Q, R, sp_alpha, sp_beta, sp_kapp
         wc0[f] = wm0[f] + 1.0 - sp_alpha * sp_alpha + sp_beta
         wi[f] = 0.5 / (nn + lam)
         csq[f] = math.sqrt(nn + lam)
+    return wm0, wc0, wi, csq
+
+
+@numba.njit(cache=True)
+def bank_start(x0, floor, window, states, raw, filt, dec, p, hist):
+    """Sample 0: the initial states, P0 = 1 with the fault modes at the floor."""
+    p[0] = 1.0
+    p[1] = 0.0
+    p[2] = 0.0
+    _floor_normalise(p, floor)
+    for f in range(3):
+        states[f, 0, :] = x0[f]
+    raw[0] = p
+    hist[:, :] = 0.0
+    hist[0] = p
+    filt[0] = p
+    dec[0, 0] = 1.0
+    dec[0, 1] = 0.0
+    dec[0, 2] = 0.0
+
+
+@numba.njit(cache=True)
+def bank_chunk(k0, k1, meas, cmd, prm, dt, x, P, p, hist, run, Q, R, wm0, wc0, wi, csq,
+               use_alpha_term, floor, ratio_threshold, confirm_p, confirm_n,
+               cross_feed_estimates, states, raw, filt, dec, declared, repairs, maha_out):
+    """Steps ``k0 <= k < k1`` of the bank, resumable: the filter means ``x`` (3, 9) and
+    covariances ``P`` (3, 9, 9), the probabilities ``p`` (3), the moving-average history
+    ``hist`` (window, 3) and the confirmation run ``run`` = [mode, length] carry the state
+    from one chunk to the next, and the outputs are written in place. Returns 0, or the step
+    where a filter failed numerically. Chunks give the same numbers as one call."""
+    window = hist.shape[0]
+    dims = np.array([M, NMAX, NMAX])
     sig = np.empty((2 * NMAX + 1, NMAX))
     prop = np.empty((2 * NMAX + 1, NMAX))
     L = np.empty((NMAX, NMAX))
@@ -260,25 +272,10 @@ def run_bank_kernel(meas, cmd, prm, dt, x0, P0, Q, R, sp_alpha, sp_beta, sp_kapp
     S = np.empty((M, M))
     ll = np.empty(3)
     logp = np.empty(3)
-    p = np.empty(3)
-    hist = np.zeros((window, 3))
-    # initial probabilities: P0 = 1, the fault modes at the floor
-    p[0] = 1.0
-    p[1] = 0.0
-    p[2] = 0.0
-    _floor_normalise(p, floor)
-    for f in range(3):
-        states[f, 0, :] = x[f]
-    raw[0] = p
-    hist[0] = p
-    filt[0] = p
-    dec[0, 0] = 1.0
-    dec[0, 1] = 0.0
-    dec[0, 2] = 0.0
-    run_mode = 0
-    run_len = 0
+    run_mode = run[0]
+    run_len = run[1]
     log2pi = math.log(2.0 * math.pi)
-    for k in range(1, n_steps):
+    for k in range(k0, k1):
         if cross_feed_estimates:
             other_a = x[1, M]  # latest aileron estimate (UKF1)
             other_e = x[2, M]  # latest elevator estimate (UKF2)
@@ -295,7 +292,9 @@ def run_bank_kernel(meas, cmd, prm, dt, x0, P0, Q, R, sp_alpha, sp_beta, sp_kapp
                           wm0[f], wc0[f], wi[f], csq[f], sig, prop, L, work, xdot, res, S,
                           ll)
             if not ok:
-                return states, raw, filt, dec, declared, repairs, maha_out, k
+                run[0] = run_mode
+                run[1] = run_len
+                return k
             maha_out[k, f] = ll[0]
             repairs[k, f] = int(ll[2])
             loglik = -0.5 * ll[0]
@@ -353,4 +352,6 @@ def run_bank_kernel(meas, cmd, prm, dt, x0, P0, Q, R, sp_alpha, sp_beta, sp_kapp
             run_mode = 0
             run_len = 0
         declared[k] = run_mode if run_len >= confirm_n else 0
-    return states, raw, filt, dec, declared, repairs, maha_out, 0
+    run[0] = run_mode
+    run[1] = run_len
+    return 0

@@ -273,3 +273,16 @@ def test_failed_runs_are_listed_and_left_out_of_every_rate(tmp_path):
     assert "elevator" not in s["confusion"]
     assert {p.name for p in (tmp_path / "out" / "plots").iterdir()} == {
         "rms_capacity.png", "delays.png", "confusion.png"}
+
+
+def test_a_sweep_whose_runs_all_fail_still_reports(tmp_path):
+    base = yaml.safe_load((ROOT / "scenarios" / "paper_floating_aileron.yaml").read_text())
+    base.update(duration_s=25, faults=[{"surface": "elevator", "kind": "lock_in_place",
+                                        "start_s": 11, "end_s": 24, "position_deg": -25}])
+    (tmp_path / "base.yaml").write_text(yaml.safe_dump(base))
+    f = tmp_path / "sweep.yaml"
+    f.write_text(yaml.safe_dump({"name": "all_lost", "base": "base.yaml", "runs": 2}))
+    s = run_sweep(f, tmp_path / "out", workers=1)
+    assert s["failed"] == 2 and s["ok"] == 0 and s["surfaces"] == {}
+    assert s["false_alarms_per_hour"] is None
+    assert len(list((tmp_path / "out" / "plots").iterdir())) == 3

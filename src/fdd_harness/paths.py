@@ -41,5 +41,5 @@ def aircraft_problems(name: str) -> list[str]:
     missing = []
     for kind, ref in re.findall(r"<(engine|thruster)\s+file=\"([^\"]+)\"", text):
         if not (folder / "Engines" / f"{ref}.xml").is_file():
-            missing.append(f"{folder / 'Engines' / (ref + '.xml')} ({kind}) is missing")
+            missing.append(f"Engines/{ref}.xml ({kind}) is missing in {folder}")
     return missing

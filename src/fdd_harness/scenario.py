@@ -7,6 +7,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import re
 from pathlib import Path
 from typing import Any, Literal
 
@@ -221,11 +222,11 @@ class ReportCfg(_Strict):
 
 
 class Scenario(_Strict):
-    name: str = Field(pattern=r"^[A-Za-z0-9_-]+$")
+    name: str = Field(pattern=r"^[A-Za-z0-9_-]+$", max_length=100)
     duration_s: float = Field(ge=MIN_DURATION_S, le=MAX_DURATION_S)
     dt_s: float = Field(0.01, ge=DT_RANGE_S[0], le=DT_RANGE_S[1])
     seed: int = Field(0, ge=0, le=2**63 - 1)
-    aircraft: str = "arcaa_uas"
+    aircraft: str = Field("arcaa_uas", validate_default=True)
     initial: Initial = Initial()
     autopilot: AutopilotCfg = AutopilotCfg()
     sensors: SensorsCfg = SensorsCfg()
@@ -313,8 +314,18 @@ def _cut(text: str) -> str:
     return text if len(text) <= MAX_SHOWN_CHARS else text[:MAX_SHOWN_CHARS - 3] + "..."
 
 
+_KEY = re.compile(r"^[A-Za-z0-9_.\-]{1,60}$")
+
+
+def _key(part: Any) -> str:
+    """A field path element as an error shows it: a key that is no field name (a line of
+    some other file, say) is not echoed."""
+    text = str(part)
+    return text if _KEY.match(text) else "(a key that is not a field name)"
+
+
 def _format(where: str, err: dict[str, Any]) -> str:
-    path = ".".join(str(p) for p in err["loc"]) or "(top level)"
+    path = ".".join(_key(p) for p in err["loc"]) or "(top level)"
     value = err.get("input")
     shown_value = shown(value)
     msg = err["msg"].removeprefix("Value error, ")
@@ -322,7 +333,7 @@ def _format(where: str, err: dict[str, Any]) -> str:
         shown_value, msg = "missing", "a required field"
     if err["type"] == "extra_forbidden":
         msg = "unknown field (check the spelling)"
-    return f"{where}: {path}: {shown_value}: {_cut(msg) if len(msg) > 300 else msg}"
+    return f"{where}: {path}: {shown_value}: {msg if len(msg) <= 400 else msg[:397] + '...'}"
 
 
 def format_errors(where: str, exc: ValidationError) -> list[str]:

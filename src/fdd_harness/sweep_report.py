@@ -58,9 +58,12 @@ def sweep_plots(out_dir: str | Path) -> list[Path]:
     a2.set_ylabel("capacity factor (dB)")
     a2.set_xlabel(xlabel)
     a1.set_title(_title(summary, "surface estimate accuracy"), fontsize=9)
+    if not runs:
+        a1.text(0.5, 0.5, "no ok runs", transform=a1.transAxes, ha="center")
     for a in (a1, a2):
         a.grid(alpha=0.3)
-        a.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+        if a.get_legend_handles_labels()[0]:
+            a.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     save_figure(fig, plots / "rms_capacity.png")
     written.append(plots / "rms_capacity.png")
 

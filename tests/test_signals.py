@@ -1,0 +1,133 @@
+"""Ctrl-C, SIGTERM and SIGKILL sent to real process groups mid-work: a run or a sweep ends
+within a second or two with one line, no traceback, no temporary file; workers die with
+their parent; an interrupted sweep resumes."""
+
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+pytestmark = pytest.mark.slow
+ROOT = Path(__file__).resolve().parents[1]
+EXE = [sys.executable, "-m", "fdd_harness"]
+
+
+def start(args, cwd):
+    # a session of its own (as a terminal's job), SIGINT at its default (not ignored, as a
+    # background job of a non-interactive shell would have it)
+    return subprocess.Popen([*EXE, *map(str, args)], cwd=cwd, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+
+
+def children_of(pid):
+    out = subprocess.run(["ps", "-o", "pid=", "--ppid", str(pid)], capture_output=True,
+                         text=True).stdout
+    return [int(x) for x in out.split()]
+
+
+def alive(pid):
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    with open(f"/proc/{pid}/stat") as fh:  # a zombie is dead
+        return fh.read().split()[2] != "Z"
+
+
+def temporaries(folder):
+    return [p for p in folder.rglob("*") if p.name.endswith(".tmp") or ".stage-" in p.name]
+
+
+@pytest.mark.parametrize("delay_s", [0.4, 1.2, 2.0, 2.8, 3.6, 4.5])
+def test_ctrl_c_anywhere_in_a_long_run(tmp_path, delay_s):
+    scn = tmp_path / "long.yaml"
+    scn.write_text(yaml.safe_dump({
+        "name": "long", "duration_s": 600,
+        "faults": [{"surface": "aileron", "kind": "floating", "start_s": 30, "end_s": 40,
+                    "amplitude_deg": 7}]}))
+    out = tmp_path / "out"
+    p = start(["run", scn, "--out", out], tmp_path)
+    time.sleep(delay_s)
+    t0 = time.perf_counter()
+    os.killpg(p.pid, signal.SIGINT)
+    _, err = p.communicate(timeout=30)
+    took = time.perf_counter() - t0
+    if p.returncode == 0:  # it had already finished: nothing to check
+        return
+    assert p.returncode == 130, err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err
+    assert took < 2.5, took
+    assert not out.exists() and not temporaries(tmp_path)
+
+
+def test_sigterm_ends_a_run_as_ctrl_c_does(tmp_path):
+    scn = tmp_path / "long.yaml"
+    scn.write_text(yaml.safe_dump({"name": "long", "duration_s": 600}))
+    p = start(["run", scn, "--out", tmp_path / "out"], tmp_path)
+    time.sleep(2.0)
+    os.killpg(p.pid, signal.SIGTERM)
+    _, err = p.communicate(timeout=30)
+    assert p.returncode == 130 and "interrupted" in err and "Traceback" not in err
+
+
+def _sweep(tmp_path, runs=12):
+    shutil.copy(ROOT / "scenarios" / "paper_floating_aileron.yaml", tmp_path / "base.yaml")
+    f = tmp_path / "sw.yaml"
+    f.write_text(yaml.safe_dump({"name": "sw", "base": "base.yaml", "runs": runs, "seed": 3,
+                                 "vary": {"faults.0.start_s": {"uniform": [20, 100]}}}))
+    return f
+
+
+def test_ctrl_c_on_a_sweep_then_resume(tmp_path):
+    f = _sweep(tmp_path)
+    out = tmp_path / "out"
+    p = start(["sweep", f, "--out", out, "--workers", "2"], tmp_path)
+    deadline = time.time() + 120
+    while time.time() < deadline:  # wait for some rows
+        csv = out / "runs.csv"
+        if csv.exists() and len(csv.read_text().splitlines()) >= 3:
+            break
+        time.sleep(0.2)
+    workers = children_of(p.pid)
+    t0 = time.perf_counter()
+    os.killpg(p.pid, signal.SIGINT)
+    _, err = p.communicate(timeout=30)
+    took = time.perf_counter() - t0
+    assert p.returncode == 130, err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err
+    assert "--resume" in err and "runs saved" in err
+    assert took < 3.0, took
+    time.sleep(1.0)
+    assert not [w for w in workers if alive(w)]
+    assert not temporaries(out)
+    r = subprocess.run([*EXE, "sweep", f, "--out", out, "--resume", "--workers", "2"],
+                       capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    rows = (out / "runs.csv").read_text().splitlines()
+    assert len(rows) == 13 and [int(x.split(",")[0]) for x in rows[1:]] == list(range(12))
+
+
+def test_a_killed_sweeps_workers_die_with_it(tmp_path):
+    f = _sweep(tmp_path, runs=20)
+    p = start(["sweep", f, "--out", tmp_path / "out", "--workers", "2"], tmp_path)
+    deadline = time.time() + 60
+    workers = []
+    while time.time() < deadline and len(workers) < 2:
+        workers = [w for w in children_of(p.pid)
+                   if "spawn_main" in Path(f"/proc/{w}/cmdline").read_text()]
+        time.sleep(0.2)
+    assert len(workers) == 2
+    helpers = children_of(p.pid)  # the workers and the resource tracker
+    os.kill(p.pid, signal.SIGKILL)
+    p.communicate(timeout=30)
+    deadline = time.time() + 5
+    while time.time() < deadline and any(alive(w) for w in helpers):
+        time.sleep(0.1)
+    assert not [w for w in helpers if alive(w)], "left running after their parent died"

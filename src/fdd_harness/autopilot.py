@@ -56,6 +56,8 @@ class Autopilot:
         self.dt_s = dt_s
         self.trim = trim
         self._theta_trim_rad = math.radians(trim.theta_deg)
+        self._trim_rad = (math.radians(trim.aileron_deg), math.radians(trim.elevator_deg),
+                          math.radians(trim.rudder_deg))
         self._i_roll = 0.0
         self._i_pitch = 0.0
         self._i_alt = 0.0
@@ -64,45 +66,49 @@ class Autopilot:
 
     @staticmethod
     def _integrate(acc: float, err: float, ki: float, dt: float, limit: float) -> float:
+        """One step of a clamped integrator (so that ``|ki * acc| <= limit``)."""
         acc += err * dt
-        if ki != 0.0:  # clamp so that |ki * acc| <= limit (anti-windup)
+        if ki != 0.0:
             bound = limit / abs(ki)
             acc = min(max(acc, -bound), bound)
         return acc
 
     def command(self, phi_rad: float, theta_rad: float, p_rad_s: float, q_rad_s: float,
                 r_rad_s: float, airspeed_mps: float, altitude_m: float) -> Commands:
+        """The commands for the next step from this step's measurements. Written flat (one
+        call a sample, in the flight loop); the same arithmetic as the PID form above."""
         g, t, dt, tr = self.gains, self.targets, self.dt_s, self.trim
+        integ = self._integrate
         # roll hold
         e = t.roll_rad - phi_rad
-        self._i_roll = self._integrate(self._i_roll, e, g.roll.ki, dt, g.roll.integral_limit)
-        da = math.radians(tr.aileron_deg) + g.roll.kp * e + g.roll.ki * self._i_roll \
-            + g.roll.kd * (-p_rad_s)
+        roll = g.roll
+        self._i_roll = integ(self._i_roll, e, roll.ki, dt, roll.integral_limit)
+        da = self._trim_rad[0] + roll.kp * e + roll.ki * self._i_roll + roll.kd * (-p_rad_s)
         # altitude -> pitch attitude -> elevator
         self._h_filt_m += min(dt / g.altitude_filter_tau_s, 1.0) * (altitude_m - self._h_filt_m)
         eh = t.altitude_m - self._h_filt_m
         a2p = g.altitude_to_pitch
-        self._i_alt = self._integrate(self._i_alt, eh, a2p.ki, dt, a2p.integral_limit)
+        self._i_alt = integ(self._i_alt, eh, a2p.ki, dt, a2p.integral_limit)
         theta_cmd = self._theta_trim_rad + a2p.kp * eh + a2p.ki * self._i_alt
-        theta_cmd = min(max(theta_cmd, -g.pitch_cmd_limit_rad), g.pitch_cmd_limit_rad)
+        lim = g.pitch_cmd_limit_rad
+        theta_cmd = min(max(theta_cmd, -lim), lim)
         e = theta_cmd - theta_rad
-        self._i_pitch = self._integrate(self._i_pitch, e, g.pitch.ki, dt,
-                                        g.pitch.integral_limit)
-        de = math.radians(tr.elevator_deg) + g.pitch.kp * e + g.pitch.ki * self._i_pitch \
-            + g.pitch.kd * (-q_rad_s)
+        pitch = g.pitch
+        self._i_pitch = integ(self._i_pitch, e, pitch.ki, dt, pitch.integral_limit)
+        de = self._trim_rad[1] + pitch.kp * e + pitch.ki * self._i_pitch \
+            + pitch.kd * (-q_rad_s)
         # airspeed -> throttle
         ev = t.airspeed_mps - airspeed_mps
-        self._i_speed = self._integrate(self._i_speed, ev, g.airspeed.ki, dt,
-                                        g.airspeed.integral_limit)
-        thr = tr.throttle + g.airspeed.kp * ev + g.airspeed.ki * self._i_speed
+        spd = g.airspeed
+        self._i_speed = integ(self._i_speed, ev, spd.ki, dt, spd.integral_limit)
+        thr = tr.throttle + spd.kp * ev + spd.ki * self._i_speed
         # yaw damper (positive rudder yaws nose-left on this airframe)
-        dr = math.radians(tr.rudder_deg) + g.yaw_damper_rad_per_rad_s * r_rad_s
-        return Commands(
-            aileron_rad=_clip(da, LIMIT_RAD["aileron"]),
-            elevator_rad=_clip(de, LIMIT_RAD["elevator"]),
-            rudder_rad=_clip(dr, LIMIT_RAD["rudder"]),
-            throttle=min(max(thr, 0.0), 1.0),
-        )
+        dr = self._trim_rad[2] + g.yaw_damper_rad_per_rad_s * r_rad_s
+        return Commands(min(max(da, -_AIL), _AIL), min(max(de, -_ELEV), _ELEV),
+                        min(max(dr, -_RUD), _RUD), min(max(thr, 0.0), 1.0))
+
+
+_AIL, _ELEV, _RUD = LIMIT_RAD["aileron"], LIMIT_RAD["elevator"], LIMIT_RAD["rudder"]
 
 
 def _clip(x: float, limit: float) -> float:

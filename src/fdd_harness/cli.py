@@ -114,7 +114,13 @@ def _compile_note() -> None:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from fdd_harness.record import OutputError, check_out_dir, replace_dir, write_csv, write_json
+    from fdd_harness.record import (
+        OutputError,
+        check_out_dir,
+        replace_dir,
+        write_columns,
+        write_json,
+    )
     from fdd_harness.scenario import ScenarioError, load_scenario
 
     try:
@@ -128,7 +134,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     outcome = run_scenario(scn, seed=args.seed, scenario_file=str(args.file))
     with replace_dir(out, "run") as stage:  # the earlier output, if any, is replaced whole
         if outcome.frame is not None:
-            write_csv(stage / "timeseries.csv", outcome.frame)
+            write_columns(stage / "timeseries.csv", outcome.frame)
         write_json(stage / "summary.json", outcome.summary)
         if outcome.frame is not None and not args.no_plots:
             from fdd_harness.report import run_plots

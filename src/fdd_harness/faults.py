@@ -122,23 +122,28 @@ class FaultSchedule:
                 self._onset[i] = {side: float(truth[_SIDE_TRUTH[side]]) for side in sides}
                 self._onset[i].update({f"{side}:cmd": float(truth[_SIDE_CMD[side]])
                                        for side in sides})
+            motion = self._motion(i, f, t_s)  # once per fault and step, for every side
             for side in sides:
-                want[side] = self._hook(i, f, side, t_s)
+                want[side] = self._hook(i, f, side, motion)
         changed = {s: h for s, h in want.items() if self._last.get(s) != h}
         self._last.update(changed)
         return changed
 
-    def _hook(self, i: int, f: Fault, side: str, t_s: float) -> SideHook:
+    def _motion(self, i: int, f: Fault, t_s: float) -> float:
+        """A floating fault's excursion at ``t_s`` (rad about its centre); 0 otherwise."""
+        if f.kind != "floating":
+            return 0.0
+        omega, weight = self._sines[i]  # type: ignore[misc]
+        return f.amplitude_rad * float(np.dot(weight, np.sin(omega * (t_s - f.start_s))))
+
+    def _hook(self, i: int, f: Fault, side: str, motion: float) -> SideHook:
         onset = self._onset[i][side]
         if f.kind == "lock_in_place":
             pos = onset if f.position_rad is None else f.position_rad
             return SideHook(switch=True, position_rad=pos)
         if f.kind == "floating":
             center = onset if f.center_rad is None else f.center_rad
-            omega, weight = self._sines[i]  # type: ignore[misc]
-            tau = t_s - f.start_s
-            pos = center + f.amplitude_rad * float(np.dot(weight, np.sin(omega * tau)))
-            return SideHook(switch=True, position_rad=pos)
+            return SideHook(switch=True, position_rad=center + motion)
         if f.kind == "hard_over":
             ref = self._onset[i][f"{side}:cmd"] if f.position_rad is None else f.position_rad
             return SideHook(switch=True, position_rad=math.copysign(_SIDE_LIMIT[side], ref))

@@ -12,10 +12,13 @@ import numpy as np
 
 from fdd_harness.autopilot import Autopilot, AutopilotGains, Targets
 from fdd_harness.faults import Fault, FaultSchedule
-from fdd_harness.plant import TRUTH_NAMES, Commands, Plant, Trim
+from fdd_harness.plant import TRUTH_NAMES, TX, Commands, Plant, Trim
 from fdd_harness.sensors import MX, NoiseStd, Sensors
 
 CMD_NAMES = ("aileron_cmd_rad", "elevator_cmd_rad", "rudder_cmd_rad", "throttle_cmd")
+#: What the autopilot reads, in :meth:`Autopilot.command`'s argument order.
+AUTOPILOT_INPUTS = ("phi_rad", "theta_rad", "p_rad_s", "q_rad_s", "r_rad_s", "airspeed_mps",
+                    "altitude_m")
 
 
 @dataclass(frozen=True)
@@ -53,30 +56,31 @@ def fly(plant: Plant, *, airspeed_mps: float, altitude_m: float, duration_s: flo
 
     t = np.arange(n) * dt
     truth = np.full((n, len(TRUTH_NAMES)), np.nan)
-    meas = np.full((n, len(MX)), np.nan)
     cmd = np.full((n, 4), np.nan)
     plant.truth(truth[0])
-    meas[0] = sensors.measure(truth[0])
+    # the sensor noise of every step, drawn at once (the same stream as one draw a step);
+    # the autopilot's seven inputs are measured as scalars in the loop, the whole
+    # measurement vector after it (the same arithmetic, vectorised)
+    noise = sensors.std * sensors.draws(n)
+    ap_in = [(TX[name], MX[name]) for name in AUTOPILOT_INPUTS]
     c = Commands(np.radians(trim.aileron_deg), np.radians(trim.elevator_deg),
                  np.radians(trim.rudder_deg), trim.throttle)
     cmd[0] = (c.aileron_rad, c.elevator_rad, c.rudder_rad, c.throttle)
     status = "ok"
     last = n
     for k in range(1, n):
-        m = meas[k - 1]
-        c = ap.command(m[MX["phi_rad"]], m[MX["theta_rad"]], m[MX["p_rad_s"]],
-                       m[MX["q_rad_s"]], m[MX["r_rad_s"]], m[MX["airspeed_mps"]],
-                       m[MX["altitude_m"]])
-        hooks = schedule.hooks(t[k - 1], truth[k - 1])
-        if hooks:
-            plant.set_hooks(hooks)
-        status = plant.step(c)
-        cmd[k] = (c.aileron_rad, c.elevator_rad, c.rudder_rad, c.throttle)
-        plant.truth(truth[k])
-        meas[k] = sensors.measure(truth[k])
+        tr, nz = truth[k - 1].tolist(), noise[k - 1].tolist()
+        c = ap.command(*[tr[i] + nz[j] for i, j in ap_in])
+        if schedule.faults:
+            hooks = schedule.hooks(t[k - 1], truth[k - 1])
+            if hooks:
+                plant.set_hooks(hooks)
+        status = plant.step_into(c, truth[k])
+        cmd[k] = c
         if status != "ok":
             last = k + 1
             status = f"{status} at t = {t[k]:.2f} s"
             break
-    return FlightRecord(t_s=t[:last], truth=truth[:last], meas=meas[:last], cmd=cmd[:last],
+    meas = sensors.measure_all(truth[:last], noise[:last])
+    return FlightRecord(t_s=t[:last], truth=truth[:last], meas=meas, cmd=cmd[:last],
                         trim=trim, status=status)

@@ -18,6 +18,7 @@ import os
 import sys
 import warnings
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -35,6 +36,8 @@ LIMIT_RAD = {
     "elevator": math.radians(25.0),
     "rudder": math.radians(20.0),
 }
+_AIL_LIMIT, _ELEV_LIMIT, _RUD_LIMIT = LIMIT_RAD["aileron"], LIMIT_RAD["elevator"], \
+    LIMIT_RAD["rudder"]
 
 #: Every JSBSim property this module touches: our name -> JSBSim name.
 CATALOG: dict[str, str] = {
@@ -108,6 +111,7 @@ TRUTH_SOURCES: tuple[tuple[str, str | None, float], ...] = (
 TRUTH_NAMES = tuple(name for name, _, _ in TRUTH_SOURCES)
 TX = {name: i for i, name in enumerate(TRUTH_NAMES)}
 _AILERON, _LEFT, _RIGHT = TX["aileron_rad"], TX["left_aileron_rad"], TX["right_aileron_rad"]
+_VT, _ALPHA, _PHI, _THETA = TX["airspeed_mps"], TX["alpha_rad"], TX["phi_rad"], TX["theta_rad"]
 
 
 #: Where level flight trims (measured: 17.5 to 65 m/s at 300 m for arcaa_uas).
@@ -140,9 +144,9 @@ class Trim:
         return {k: round(float(v), 6) for k, v in self.__dict__.items()}
 
 
-@dataclass(frozen=True)
-class Commands:
-    """Total surface and throttle commands (rad, and throttle 0..1)."""
+class Commands(NamedTuple):
+    """Total surface and throttle commands (rad, and throttle 0..1); a named tuple: made
+    once a step, so it is cheap."""
 
     aileron_rad: float
     elevator_rad: float
@@ -150,9 +154,9 @@ class Commands:
     throttle: float
 
 
-@dataclass(frozen=True)
-class SideHook:
-    """What the FCS fault hooks of one surface side hold for the next step."""
+class SideHook(NamedTuple):
+    """What the FCS fault hooks of one surface side hold for the next step (a named
+    tuple: made and compared every step of a fault, so it is cheap)."""
 
     switch: bool = False
     position_rad: float = 0.0
@@ -209,6 +213,13 @@ class Plant:
         self._nodes = self._bind(CATALOG)
         self._truth_nodes = [(i, self._nodes[key], scale)
                              for i, (_, key, scale) in enumerate(TRUTH_SOURCES) if key]
+        n = self._nodes  # the per-step writes, looked up once
+        self._cmd_nodes = (n["aileron_cmd_norm"], n["elevator_cmd_norm"], n["rudder_cmd_norm"],
+                           n["throttle_cmd_norm"], n["throttle_cmd_norm_1"])
+        self._agl_node = n["h_agl_ft"]
+        self._hook_nodes = {side: tuple(n[f"{side.replace('-', '_')}_{what}"] for what in
+                                        ("fault_switch", "fault_pos_rad", "effectiveness"))
+                            for side in SIDES}
         self._trim: Trim | None = None
 
     # -- properties ---------------------------------------------------------------------
@@ -304,20 +315,21 @@ class Plant:
 
     # -- stepping -----------------------------------------------------------------------
     def _write_commands(self, cmd: Commands) -> None:
-        self._set("aileron_cmd_norm", cmd.aileron_rad / LIMIT_RAD["aileron"])
-        self._set("elevator_cmd_norm", cmd.elevator_rad / LIMIT_RAD["elevator"])
-        self._set("rudder_cmd_norm", cmd.rudder_rad / LIMIT_RAD["rudder"])
-        throttle = min(max(cmd.throttle, 0.0), 1.0)
-        self._set("throttle_cmd_norm", throttle)
-        self._set("throttle_cmd_norm_1", throttle)
+        ail, elev, rud, thr, thr1 = self._cmd_nodes
+        ail.set_double_value(float(cmd.aileron_rad / _AIL_LIMIT))
+        elev.set_double_value(float(cmd.elevator_rad / _ELEV_LIMIT))
+        rud.set_double_value(float(cmd.rudder_rad / _RUD_LIMIT))
+        throttle = float(min(max(cmd.throttle, 0.0), 1.0))
+        thr.set_double_value(throttle)
+        thr1.set_double_value(throttle)
 
     def set_hooks(self, hooks: dict[str, SideHook]) -> None:
         """Write the FCS fault hooks of the named sides (others are left as they are)."""
         for side, hook in hooks.items():
-            key = side.replace("-", "_")
-            self._set(f"{key}_fault_switch", 1.0 if hook.switch else 0.0)
-            self._set(f"{key}_fault_pos_rad", hook.position_rad)
-            self._set(f"{key}_effectiveness", hook.effectiveness)
+            switch, pos, eff = self._hook_nodes[side]
+            switch.set_double_value(1.0 if hook.switch else 0.0)
+            pos.set_double_value(float(hook.position_rad))
+            eff.set_double_value(float(hook.effectiveness))
 
     def clear_faults(self) -> None:
         self.set_hooks({side: HEALTHY for side in SIDES})
@@ -329,23 +341,40 @@ class Plant:
             return "jsbsim stopped"
         return self.check_envelope()
 
+    def step_into(self, cmd: Commands, truth_out: np.ndarray) -> str:
+        """:meth:`step`, then the truth vector into ``truth_out``, and the envelope judged
+        from it (the same verdicts, with fewer property reads: the flight loop's path)."""
+        self._write_commands(cmd)
+        if not self._fdm.run():
+            self.truth(truth_out)
+            return "jsbsim stopped"
+        self.truth(truth_out)
+        return self._envelope_verdict(truth_out[_VT], self._agl_node.get_double_value(),
+                                      truth_out[_ALPHA], truth_out[_PHI], truth_out[_THETA])
+
     def check_envelope(self) -> str:
+        return self._envelope_verdict(self.get("vt_fps") * FT_M, self.get("h_agl_ft"),
+                                      self.get("alpha_rad"), self.get("phi_rad"),
+                                      self.get("theta_rad"))
+
+    def _envelope_verdict(self, vt: float, agl_ft: float, alpha_rad: float,
+                          phi_rad: float, theta_rad: float) -> str:
+        """``vt`` in m/s, the others in JSBSim's units."""
         env = self.envelope
-        vt = self.get("vt_fps") * FT_M
         if not math.isfinite(vt):
             return "diverged: non-finite state"
-        if self.get("h_agl_ft") * FT_M < env.ground_clearance_m:
+        if agl_ft * FT_M < env.ground_clearance_m:
             return "ground: the aircraft reached the ground"
         if not env.airspeed_min_mps <= vt <= env.airspeed_max_mps:
             return f"envelope: airspeed {vt:.1f} m/s outside " \
                    f"[{env.airspeed_min_mps}, {env.airspeed_max_mps}]"
-        alpha = math.degrees(self.get("alpha_rad"))
+        alpha = math.degrees(alpha_rad)
         if abs(alpha) > env.alpha_max_deg:
             return f"envelope: alpha {alpha:.1f} deg beyond +-{env.alpha_max_deg}"
-        phi = math.degrees(self.get("phi_rad"))
+        phi = math.degrees(phi_rad)
         if abs(phi) > env.bank_max_deg:
             return f"envelope: bank {phi:.1f} deg beyond +-{env.bank_max_deg}"
-        theta = math.degrees(self.get("theta_rad"))
+        theta = math.degrees(theta_rad)
         if abs(theta) > env.pitch_max_deg:
             return f"envelope: pitch {theta:.1f} deg beyond +-{env.pitch_max_deg}"
         return "ok"

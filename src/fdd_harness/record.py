@@ -79,7 +79,16 @@ def write_json(path: str | Path, data: Any) -> None:
 
 
 def write_csv(path: str | Path, frame) -> None:
+    """A pandas DataFrame as CSV, floats to 9 significant digits."""
     atomic_write(path, lambda p: frame.to_csv(p, index=False, float_format="%.9g"))
+
+
+def write_columns(path: str | Path, columns) -> None:
+    """Named columns (a mapping of equal-length arrays) as CSV with the compiled writer
+    (:mod:`fdd_harness.csv_writer`: 9 significant digits, NaN as an empty field)."""
+    from fdd_harness.csv_writer import write_table
+
+    atomic_write(path, lambda p: write_table(p, columns))
 
 
 def read_marker(folder: Path) -> dict[str, Any] | None:

@@ -46,6 +46,19 @@ class Sensors:
         self.std = noise.vector()
         self.rng = rng
 
-    def measure(self, truth: np.ndarray) -> np.ndarray:
-        """One measurement vector from one truth vector."""
-        return truth[_TRUTH_INDEX] + self.std * self.rng.standard_normal(len(MEAS_NAMES))
+    def draws(self, n: int) -> np.ndarray:
+        """``n`` steps of unit noise at once: the same numbers as ``n`` calls of
+        :meth:`measure` without ``unit_noise`` would draw, faster."""
+        return self.rng.standard_normal((n, len(MEAS_NAMES)))
+
+    def measure_all(self, truth: np.ndarray, noise: np.ndarray) -> np.ndarray:
+        """Measurements of a whole record: ``truth`` (n, len(TRUTH_NAMES)) plus ``noise``
+        (n, len(MEAS_NAMES)), the scaled draws."""
+        return truth[:, _TRUTH_INDEX] + noise
+
+    def measure(self, truth: np.ndarray, unit_noise: np.ndarray | None = None) -> np.ndarray:
+        """One measurement vector from one truth vector (``unit_noise``: this step's
+        standard normal draws, if drawn ahead)."""
+        if unit_noise is None:
+            unit_noise = self.rng.standard_normal(len(MEAS_NAMES))
+        return truth[_TRUTH_INDEX] + self.std * unit_noise

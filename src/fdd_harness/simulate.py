@@ -12,7 +12,6 @@ from dataclasses import dataclass
 from importlib.metadata import version as pkg_version
 
 import numpy as np
-import pandas as pd
 
 from fdd_harness import __version__
 from fdd_harness.autopilot import Targets
@@ -28,8 +27,11 @@ from fdd_harness.sensors import MX, NoiseStd
 
 @dataclass(frozen=True)
 class Outcome:
+    """A run's summary and its time series (named columns, a row per step; None when
+    nothing was flown)."""
+
     summary: dict
-    frame: pd.DataFrame | None
+    frame: dict[str, np.ndarray] | None
 
     @property
     def ok(self) -> bool:
@@ -136,8 +138,8 @@ def decision_ratio(filtered: np.ndarray) -> np.ndarray:
         return top2[:, 1] / top2[:, 0]
 
 
-def timeseries(rec: FlightRecord, bank: BankResult, faults) -> pd.DataFrame:
-    """A row per step, units in the column names."""
+def timeseries(rec: FlightRecord, bank: BankResult, faults) -> dict[str, np.ndarray]:
+    """A row per step, units in the column names (columns in file order)."""
     cols: dict[str, np.ndarray] = {"t_s": rec.t_s}
     for name in STATE_NAMES:
         cols[f"true_{name}"] = rec.truth[:, TX[name]]
@@ -169,4 +171,4 @@ def timeseries(rec: FlightRecord, bank: BankResult, faults) -> pd.DataFrame:
     cols["true_mode"] = true_modes(rec.t_s, faults)
     for j, name in enumerate(FILTER_NAMES):
         cols[f"repairs_{name}"] = bank.repairs[:, j]
-    return pd.DataFrame(cols)
+    return cols

@@ -1,0 +1,84 @@
+"""The in-process closed loop, stage by stage: fly (trim, plant + autopilot + faults +
+sensors), bank (compiled UKF bank and classifier), score; no files. Then the time of writing
+``timeseries.csv``, for the share it takes of a ``run``.
+
+Prints one JSON object as its last line with ``realtime_factor`` (flown seconds per wall
+second of trim + fly + bank + score; target 300) and each stage's share. Best of
+``--repeats`` runs of a 150 s scenario at 100 Hz, after one warm-up run.
+Run: ``.venv/bin/python benchmarks/loop.py [--repeats N]``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from fdd_harness.autopilot import Targets
+from fdd_harness.bank import run_bank
+from fdd_harness.flight import fly
+from fdd_harness.model import default_params
+from fdd_harness.plant import Plant
+from fdd_harness.record import write_columns
+from fdd_harness.scenario import load_scenario
+from fdd_harness.sensors import NoiseStd
+from fdd_harness.simulate import bank_config, score, timeseries
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def one(plant: Plant, scn) -> dict[str, float]:
+    n = scn.sensors.noise_std
+    t = {}
+    t0 = time.perf_counter()
+    rec = fly(plant, airspeed_mps=scn.initial.airspeed_mps, altitude_m=scn.initial.altitude_m,
+              duration_s=scn.duration_s,
+              targets=Targets(scn.initial.airspeed_mps, scn.initial.altitude_m),
+              gains=scn.gains(), faults=scn.fault_list(),
+              noise=NoiseStd(n.velocity_mps, n.angle_deg, n.rate_dps, n.airspeed_mps,
+                             n.altitude_m), seed_sequence=np.random.SeedSequence(1))
+    t["fly"] = time.perf_counter() - t0  # the trim included
+    assert rec.status == "ok", rec.status
+    t0 = time.perf_counter()
+    bank = run_bank(rec.meas, rec.cmd, default_params(), scn.dt_s, bank_config(scn))
+    t["bank"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    score(scn, rec, bank)
+    t["score"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    frame = timeseries(rec, bank, scn.fault_list())
+    with tempfile.TemporaryDirectory() as tmp:
+        write_columns(Path(tmp) / "timeseries.csv", frame)
+    t["csv"] = time.perf_counter() - t0
+    return t
+
+
+def main(repeats: int = 3) -> dict:
+    scn = load_scenario(ROOT / "scenarios" / "paper_floating_aileron.yaml")
+    plant = Plant(scn.aircraft, scn.dt_s)
+    one(plant, scn)  # warm-up: numba cache load, first trim
+    best: dict[str, float] = {}
+    for _ in range(repeats):
+        t = one(plant, scn)
+        for k, v in t.items():
+            best[k] = min(best.get(k, math.inf), v)
+    loop = sum(best[k] for k in ("fly", "bank", "score"))
+    out = {
+        "scenario": scn.name, "flown_s": scn.duration_s,
+        "stages_s": {k: round(v, 4) for k, v in best.items()},
+        "shares_of_loop": {k: round(best[k] / loop, 3) for k in ("fly", "bank", "score")},
+        "csv_s_beside_loop": round(best["csv"], 4),
+        "realtime_factor": round(scn.duration_s / loop, 1),
+        "target_realtime_factor": 300,
+    }
+    print(json.dumps(out))
+    return out
+
+
+if __name__ == "__main__":
+    main(int(sys.argv[sys.argv.index("--repeats") + 1]) if "--repeats" in sys.argv else 3)

@@ -1,0 +1,189 @@
+"""A fast CSV writer for the time series: numeric columns formatted in compiled code.
+
+pandas' ``to_csv(float_format="%.9g")`` formats a 150 s run (15,001 rows, about 75 columns)
+in about 0.6 s, a third of a whole ``run``; this writes the same table in a fraction of it.
+Floats get 9 significant digits in ``%g`` style (fixed notation for exponents -5 to 8, else
+``d.ddde+XX``; trailing zeros dropped), NaN an empty field (as pandas writes it, and reads it
+back as NaN), infinities ``inf``/``-inf``; integers as integers; text columns from their
+values. Digits come from integer arithmetic on the double rounded to 9 digits, so a value
+exactly half-way in the 9th digit may round the other way from C's printf (the file is
+written by this code, for every run alike, so the same seed still gives the same file).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from pathlib import Path
+
+import numba
+import numpy as np
+
+_DIGITS = 9
+_POW10 = np.array([float(f"1e{k}") for k in range(-330, 331)])  # correctly rounded
+
+
+@numba.njit(cache=True)
+def _put_int(buf, pos, v):
+    """Decimal digits of a non-negative int64 ``v`` at ``buf[pos]``; returns the new pos."""
+    if v == 0:
+        buf[pos] = 48
+        return pos + 1
+    tmp = np.empty(20, dtype=np.uint8)
+    n = 0
+    while v > 0:
+        tmp[n] = 48 + v % 10
+        v //= 10
+        n += 1
+    for i in range(n):
+        buf[pos + i] = tmp[n - 1 - i]
+    return pos + n
+
+
+@numba.njit(cache=True)
+def _put_float(buf, pos, x, pow10):
+    """``x`` in %.9g style at ``buf[pos]``; returns the new pos."""
+    if x != x:  # NaN: an empty field
+        return pos
+    if x == math.inf or x == -math.inf:
+        if x < 0:
+            buf[pos] = 45
+            pos += 1
+        buf[pos] = 105
+        buf[pos + 1] = 110
+        buf[pos + 2] = 102
+        return pos + 3
+    if x == 0.0:
+        if math.copysign(1.0, x) < 0:
+            buf[pos] = 45
+            pos += 1
+        buf[pos] = 48
+        return pos + 1
+    if x < 0:
+        buf[pos] = 45
+        pos += 1
+        x = -x
+    e = int(math.floor(math.log10(x)))
+    # the 9 significant digits as an integer m in [1e8, 1e9)
+    m = int(round(x * pow10[330 + 8 - e])) if -322 < 8 - e < 309 else \
+        int(round((x * pow10[330 + 4 - e // 2]) * pow10[330 + 4 - (e - e // 2)]))
+    if m >= 1000000000:
+        m = (m + 5) // 10
+        e += 1
+    elif m < 100000000:
+        m *= 10
+        e -= 1
+    digits = np.empty(9, dtype=np.int64)
+    for i in range(8, -1, -1):
+        digits[i] = m % 10
+        m //= 10
+    last = 8  # drop trailing zeros
+    while last > 0 and digits[last] == 0:
+        last -= 1
+    if -5 < e < 9:  # fixed notation
+        if e < 0:
+            buf[pos] = 48
+            buf[pos + 1] = 46
+            pos += 2
+            for _ in range(-e - 1):
+                buf[pos] = 48
+                pos += 1
+            for i in range(last + 1):
+                buf[pos] = 48 + digits[i]
+                pos += 1
+        else:
+            for i in range(e + 1):
+                buf[pos] = 48 + digits[i]
+                pos += 1
+            if last > e:
+                buf[pos] = 46
+                pos += 1
+                for i in range(e + 1, last + 1):
+                    buf[pos] = 48 + digits[i]
+                    pos += 1
+        return pos
+    buf[pos] = 48 + digits[0]
+    pos += 1
+    if last > 0:
+        buf[pos] = 46
+        pos += 1
+        for i in range(1, last + 1):
+            buf[pos] = 48 + digits[i]
+            pos += 1
+    buf[pos] = 101
+    buf[pos + 1] = 45 if e < 0 else 43
+    pos += 2
+    ae = -e if e < 0 else e
+    if ae < 10:
+        buf[pos] = 48
+        pos += 1
+    return _put_int(buf, pos, ae)
+
+
+@numba.njit(cache=True)
+def _rows(values, kinds, text_codes, text_table, text_offsets, pow10):
+    """The CSV body: ``values`` (n, c) float64 (integer columns hold exact integers),
+    ``kinds[c]`` 0 float, 1 integer, 2 text (``text_codes[:, c]`` indexes the byte table)."""
+    n, c = values.shape
+    buf = np.empty(n * c * 26 + n + 16, dtype=np.uint8)
+    pos = 0
+    for r in range(n):
+        for j in range(c):
+            if j:
+                buf[pos] = 44
+                pos += 1
+            k = kinds[j]
+            v = values[r, j]
+            if k == 0:
+                pos = _put_float(buf, pos, v, pow10)
+            elif k == 1:
+                if v < 0:
+                    buf[pos] = 45
+                    pos += 1
+                    v = -v
+                pos = _put_int(buf, pos, np.int64(v))
+            else:
+                code = text_codes[r, j]
+                a, b = text_offsets[code], text_offsets[code + 1]
+                for i in range(a, b):
+                    buf[pos] = text_table[i]
+                    pos += 1
+        buf[pos] = 10
+        pos += 1
+    return buf[:pos]
+
+
+def _quote(name: str) -> str:
+    return f'"{name}"' if any(ch in name for ch in ',"\n') else name
+
+
+def write_table(path: str | Path, columns: Mapping[str, np.ndarray]) -> None:
+    """Write named, equal-length columns to ``path`` as CSV (not atomically: see
+    :func:`fdd_harness.record.write_columns`)."""
+    names = list(columns)
+    n = len(next(iter(columns.values()))) if columns else 0
+    values = np.zeros((n, len(names)))
+    kinds = np.zeros(len(names), dtype=np.int64)
+    codes = np.zeros((n, len(names)), dtype=np.int64)
+    table: list[str] = []
+    for j, name in enumerate(names):
+        col = np.asarray(columns[name])
+        if col.shape != (n,):
+            raise ValueError(f"column {name!r}: expected {n} values, got shape {col.shape}")
+        if col.dtype.kind == "f":
+            values[:, j] = col
+        elif col.dtype.kind in "iub":
+            kinds[j] = 1
+            values[:, j] = col.astype(np.int64)
+        else:
+            kinds[j] = 2
+            uniq, inv = np.unique(col.astype(str), return_inverse=True)
+            codes[:, j] = inv + len(table)
+            table.extend(_quote(u) for u in uniq.tolist())
+    encoded = [t.encode() for t in table] or [b""]
+    offsets = np.cumsum([0] + [len(b) for b in encoded]).astype(np.int64)
+    text = np.frombuffer(b"".join(encoded) or b"\0", dtype=np.uint8)
+    body = _rows(values, kinds, codes, text, offsets, _POW10)
+    with open(path, "wb") as fh:
+        fh.write((",".join(_quote(x) for x in names) + "\n").encode())
+        fh.write(body.tobytes())

@@ -4,12 +4,16 @@ preset. Prints markdown tables (and, with --json, the sweep summaries as JSON li
 
 Usage: .venv/bin/python scripts/measure_results.py [--no-scenarios] [--no-sweeps] [--json]
                                                    [--sweeps NAME,NAME]
+       .venv/bin/python scripts/measure_results.py --environment   (turbulence, wind and
+                                                   manoeuvre sweeps, per condition)
 """
 
 from __future__ import annotations
 
+import ast
 import copy
 import json
+import math
 import sys
 import tempfile
 from pathlib import Path
@@ -129,7 +133,77 @@ def sweeps(as_json: bool, names=SWEEPS) -> None:
                       f"{tol} | {s['failed']} |", flush=True)
 
 
+def _label_turbulence(v) -> str:
+    return "none" if v in (None, "None", "") else ast.literal_eval(str(v))["severity"]
+
+
+def _label_wind(v) -> str:
+    vec = ast.literal_eval(str(v))
+    return f"{math.hypot(vec[0], vec[1]):.0f} m/s"
+
+
+def _label_manoeuvre(v) -> str:
+    sched = ast.literal_eval(str(v))
+    first = sched[0]
+    if "roll_deg" in first:
+        return f"turn {first['roll_deg']:+g} deg"
+    if "altitude_m" in first:
+        return "climb 40 m" if first["altitude_m"] > 300 else "descend 40 m"
+    return f"speed to {first['airspeed_mps']:g} m/s"
+
+
+ENV_SWEEPS = {"turbulence": ("environment.turbulence", _label_turbulence),
+              "wind": ("environment.wind_ned_mps", _label_wind),
+              "manoeuvres": ("autopilot.schedule", _label_manoeuvre)}
+
+
+def environment_tables(names=tuple(ENV_SWEEPS)) -> None:
+    """The environment sweeps for both presets, each scored per condition (the rows of a
+    condition scored by the scoring contract)."""
+    from fdd_harness.scoring import score_sweep
+    from fdd_harness.sweep_stats import read_runs, scored_runs
+
+    print()
+    print("| sweep | condition | preset | faults | detection | misisolation | delay p50 / p95 "
+          "(s) | false alarms per hour | false-alarm time | fault-free runs with a false "
+          "alarm | failed |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for name in names:
+        key, label = ENV_SWEEPS[name]
+        for preset in PRESETS:
+            path = ROOT / "scenarios" / "sweeps" / f"{name}.yaml"
+            spec = yaml.safe_load(path.read_text())
+            base = yaml.safe_load((path.parent / spec["base"]).read_text())
+            with tempfile.TemporaryDirectory() as tmp:
+                (Path(tmp) / "base.yaml").write_text(yaml.safe_dump(_with_preset(base, preset)))
+                spec["base"] = "base.yaml"
+                f = Path(tmp) / f"{name}.yaml"
+                f.write_text(yaml.safe_dump(spec))
+                run_sweep(f, Path(tmp) / "out")
+                runs = scored_runs(read_runs(Path(tmp) / "out" / "runs.csv"))
+            groups: dict[str, list] = {}
+            for r in runs:
+                groups.setdefault(label(r[key]), []).append(r)
+            for cond in sorted(groups):
+                s = score_sweep(groups[cond])
+                st = s["surfaces"].get("all")
+                d = st["delay_s"] if st else None
+                fah = s["false_alarms_per_hour"]
+                frac = s["false_alarm_time_fraction"]
+                print(f"| {name} | {cond} | {preset} | {st['faults'] if st else 0} | "
+                      f"{_pct(st['detection_rate']) if st else '-'} | "
+                      f"{_pct(st['misisolation_rate']) if st else '-'} | "
+                      f"{_d(d, 'p50')} / {_d(d, 'p95')} | "
+                      f"{'-' if fah is None else f'{fah:.1f}'} | "
+                      f"{'-' if frac is None else f'{100 * frac:.2f} %'} | "
+                      f"{s['fault_free_runs_with_false_alarm']} of {s['fault_free_runs']} | "
+                      f"{s['failed']} |", flush=True)
+
+
 if __name__ == "__main__":
+    if "--environment" in sys.argv:
+        environment_tables()
+        raise SystemExit(0)
     if "--no-scenarios" not in sys.argv:
         scenarios()
     if "--no-sweeps" not in sys.argv:

@@ -42,9 +42,13 @@ def main(argv: list[str]) -> int:
             summary = run_sweep(f, Path(tmp) / "out")
         line = dict(zip(grid, combo, strict=True))
         line["false_alarms_per_hour"] = round(summary["false_alarms_per_hour"] or 0, 1)
+        line["false_alarm_time_fraction"] = round(summary["false_alarm_time_fraction"] or 0, 4)
+        line["failed"] = summary["failed"]
         for surf, st in summary["surfaces"].items():
             line[surf] = {k: (round(st[k], 3) if isinstance(st[k], float) else st[k])
-                          for k in ("detection_rate", "misisolation_rate", "rms_deg_max")}
+                          for k in ("detection_rate", "misisolation_rate")}
+            rms = st["estimate_rms_deg"]
+            line[surf]["rms_max"] = rms and round(rms["max"], 3)
             line[surf]["delay_p95"] = st["delay_s"] and round(st["delay_s"]["p95"], 2)
         line["confusion"] = summary["confusion"]
         print(json.dumps(line), flush=True)

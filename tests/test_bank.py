@@ -50,7 +50,10 @@ def test_compiled_bank_equals_the_reference_path(plant):
                                         amplitude_rad=math.radians(7.0))],
               noise=NoiseStd(0.02, 0.02, 0.02), seed_sequence=np.random.SeedSequence(2))
     for cfg in (BankConfig(), BankConfig(use_alpha_term=True, maf_window=5,
-                                         cross_feed_estimates=False)):
+                                         cross_feed_estimates=False),
+                BankConfig(use_alpha_term=True, cross_feed_estimates=False, air_relative=True,
+                           turbulence_q_velocity_per_mps=0.1, turbulence_q_rate_per_m=0.5,
+                           actuator_tau_s=0.02)):
         fast = run_bank(rec.meas, rec.cmd, PARAMS, DT, cfg)
         ref = run_reference(rec.meas, rec.cmd, PARAMS, DT, cfg)
         assert fast.failed_at == ref.failed_at == 0
@@ -142,3 +145,35 @@ def test_wild_data_gives_no_silent_nan():
         assert np.isnan(res.raw[res.failed_at:]).all()
     else:  # this record pushes the fault filters' covariances out of positive definiteness
         assert sum(res.repair_counts[1:]) > 0  # ... and the repair path ran, counted
+
+
+def test_model_inputs_air_data_actuator_and_adaptive_noise():
+    from fdd_harness.bank import actuator_positions, model_inputs, turbulence_intensity
+    from fdd_harness.model import wind_from_air_data
+
+    # the wind inferred from air data: ground velocity minus the air-relative velocity
+    va, alpha, beta = 30.0, math.radians(4.0), math.radians(-2.0)
+    air = np.array([va * math.cos(alpha) * math.cos(beta), va * math.sin(beta),
+                    va * math.sin(alpha) * math.cos(beta)])
+    wind = np.array([1.0, -2.0, 0.5])
+    got = wind_from_air_data((air + wind)[None, :], np.array([va]), np.array([alpha]),
+                             np.array([beta]))
+    np.testing.assert_allclose(got[0], wind, atol=1e-12)
+    # the actuator: a step moves at the rate limit, then closes in with the lag
+    cmd = np.zeros((50, 1))
+    cmd[1:] = 0.5
+    pos = actuator_positions(cmd, 0.02, 5.0, 0.01)[:, 0]
+    assert pos[1] == pytest.approx(0.05) and np.all(np.diff(pos) <= 0.05 + 1e-12)
+    assert pos[-1] == pytest.approx(0.5, abs=1e-3)
+    # adaptive process noise: none in still air at the assumed noise, more in turbulence
+    rng = np.random.default_rng(0)
+    cfg = BankConfig(air_relative=True, turbulence_q_rate_per_m=0.5,
+                     turbulence_q_velocity_per_mps=0.1)
+    quiet = 0.02 * rng.standard_normal((1000, 3))
+    assert np.all(turbulence_intensity(quiet, cfg, 0.01) == 0.0)
+    rough = 1.0 * rng.standard_normal((1000, 3))
+    assert np.median(turbulence_intensity(rough, cfg, 0.01)) > 1.0
+    meas = np.zeros((3, 12))
+    meas[:, 8] = 30.0
+    ins = model_inputs(meas, np.zeros((3, 4)), cfg, 0.01)
+    assert ins.shape == (3, 9) and np.all(ins[:, 7:] == 0.0)

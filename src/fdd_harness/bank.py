@@ -57,6 +57,24 @@ class BankConfig:
     # each fault filter takes the other's latest surface estimate (the paper); False:
     # the commanded position of the surface it does not monitor
     cross_feed_estimates: bool = True
+    # the model's aerodynamics see the air-relative velocity from the measured air data
+    # (airspeed, alpha, beta: the wind the onboard computer infers); False: the measured
+    # velocity over the ground, as if the air were still (docs/estimator.md)
+    air_relative: bool = False
+    air_smooth_s: float = 0.5  # the inferred wind, averaged over this long
+    # adaptive process noise: the velocity and rate process-noise std grow by these gains
+    # times the turbulence intensity the air data show (:func:`turbulence_intensity`);
+    # 0: off. Needs the air data (as air_relative does).
+    turbulence_q_velocity_per_mps: float = 0.0
+    turbulence_q_rate_per_m: float = 0.0  # rad/s of q_rate std per m/s of intensity
+    turbulence_window_s: float = 2.0
+    turbulence_smooth_s: float = 0.5
+    turbulence_floor_mps: float = 0.2
+    # the onboard actuator model: the surfaces the model (and the cross-feed) use follow the
+    # command through a first-order lag and a rate limit (the servo's specification; 0:
+    # the command is the position, as the paper's model has it)
+    actuator_tau_s: float = 0.0
+    actuator_rate_limit_rad_s: float = 5.236
 
     def R(self) -> np.ndarray:
         vel = max(self.r_velocity_mps, self.r_floor_scale * self.r_velocity_floor_mps)
@@ -121,7 +139,8 @@ def hypothesis_step(s: np.ndarray, kind: int, cmd: np.ndarray, other: float,
     its own elevator state. The surface state is a random walk (carried unchanged)."""
     da, de = (cmd[0], cmd[1]) if kind == 0 else ((s[M], other) if kind == 1 else (other, s[M]))
     out = np.empty(M)
-    step_into(s, da, de, cmd[2], cmd[3], params, dt_s, np.empty(M), out)
+    wind = (cmd[4], cmd[5], cmd[6]) if len(cmd) > 4 else (0.0, 0.0, 0.0)
+    step_into(s, da, de, cmd[2], cmd[3], params, dt_s, np.empty(M), out, *wind)
     return np.r_[out, s[M:]]
 
 
@@ -132,6 +151,75 @@ def initial_states(meas: np.ndarray, cmd: np.ndarray) -> np.ndarray:
     x0[1, M] = cmd[0, 0]
     x0[2, M] = cmd[0, 1]
     return x0
+
+
+def model_inputs(meas: np.ndarray, cmd: np.ndarray, cfg: BankConfig,
+                 dt_s: float = 0.01) -> np.ndarray:
+    """The model's inputs per step, ``[da, de, dr, throttle, wind_u, wind_v, wind_w,
+    dq_vel, dq_rate]``: the commands; with ``cfg.air_relative`` the wind in body axes
+    inferred from the previous sample's measurements (what is known when the step is
+    predicted); with adaptive process noise the extra velocity and rate variance."""
+    from fdd_harness.model import wind_from_air_data
+    from fdd_harness.sensors import MX
+
+    out = np.zeros((len(cmd), 9))
+    out[:, :4] = cmd
+    if cfg.actuator_tau_s > 0:
+        out[:, :3] = actuator_positions(out[:, :3], cfg.actuator_tau_s,
+                                        cfg.actuator_rate_limit_rad_s, dt_s)
+    adaptive = cfg.turbulence_q_velocity_per_mps > 0 or cfg.turbulence_q_rate_per_m > 0
+    if cfg.air_relative or adaptive:
+        if meas.shape[1] <= MX["beta_rad"]:
+            raise ValueError("air_relative and adaptive process noise need the measured "
+                             f"airspeed, alpha and beta (meas columns {MX['airspeed_mps']}-"
+                             f"{MX['beta_rad']}); got {meas.shape[1]} columns")
+        wind = wind_from_air_data(meas[:, :3], meas[:, MX["airspeed_mps"]],
+                                  meas[:, MX["alpha_rad"]], meas[:, MX["beta_rad"]])
+        prev = np.vstack([wind[:1], wind[:-1]])  # what is known when step k is predicted
+        if cfg.air_relative:  # smoothed: sensor noise is white, the wind is not
+            out[:, 4:7] = _causal_mean(prev, max(1, int(round(cfg.air_smooth_s / dt_s))))
+        if adaptive:
+            sigma = turbulence_intensity(prev, cfg, dt_s)
+            for col, q, gain in ((7, cfg.q_velocity_mps, cfg.turbulence_q_velocity_per_mps),
+                                 (8, cfg.q_rate_rad_s, cfg.turbulence_q_rate_per_m)):
+                out[:, col] = (q + gain * sigma) ** 2 - q**2
+    return np.ascontiguousarray(out)
+
+
+def actuator_positions(cmd_rad: np.ndarray, tau_s: float, rate_limit_rad_s: float,
+                       dt_s: float) -> np.ndarray:
+    """Surface positions from commands (n, k) through a first-order lag of ``tau_s`` (exact
+    discretisation) and a rate limit, starting at the first command (trimmed flight)."""
+    gain = 1.0 - math.exp(-dt_s / tau_s)
+    step = rate_limit_rad_s * dt_s
+    out = np.empty_like(cmd_rad)
+    pos = cmd_rad[0].astype(float).copy()
+    out[0] = pos
+    for k in range(1, len(cmd_rad)):
+        pos = pos + np.clip(gain * (cmd_rad[k] - pos), -step, step)
+        out[k] = pos
+    return out
+
+
+def turbulence_intensity(wind: np.ndarray, cfg: BankConfig, dt_s: float) -> np.ndarray:
+    """Causal turbulence intensity (m/s) from the inferred wind (n, 3): the wind smoothed
+    over ``turbulence_smooth_s`` (sensor noise is white, turbulence is not: the smoothing
+    keeps the one and thins the other), then its std over the last ``turbulence_window_s``
+    (the three axes in quadrature), less ``turbulence_floor_mps``, never below 0."""
+    m = max(1, int(round(cfg.turbulence_smooth_s / dt_s)))
+    w = max(2, int(round(cfg.turbulence_window_s / dt_s)))
+    smooth = _causal_mean(wind, m)
+    mean = _causal_mean(smooth, w)
+    var = np.clip(_causal_mean(smooth**2, w) - mean**2, 0.0, None)
+    return np.clip(np.sqrt(var.sum(axis=1)) - cfg.turbulence_floor_mps, 0.0, None)
+
+
+def _causal_mean(x: np.ndarray, w: int) -> np.ndarray:
+    """Mean over the last ``w`` rows (fewer at the start)."""
+    c = np.cumsum(np.vstack([np.zeros((1, x.shape[1])), x]), axis=0)
+    k = np.arange(1, len(x) + 1)
+    lo = np.maximum(0, k - w)
+    return (c[k] - c[lo]) / (k - lo)[:, None]
 
 
 def _check(meas: np.ndarray, cmd: np.ndarray) -> None:
@@ -155,7 +243,8 @@ def run_bank(meas: np.ndarray, cmd: np.ndarray, params: np.ndarray, dt_s: float,
     if chunk_steps < 1:
         raise ValueError(f"chunk_steps {chunk_steps}: expected >= 1")
     z = np.ascontiguousarray(meas[:, :M], dtype=np.float64)
-    c = np.ascontiguousarray(cmd, dtype=np.float64)
+    c = model_inputs(np.asarray(meas, dtype=np.float64), np.asarray(cmd, dtype=np.float64),
+                     cfg, float(dt_s))
     n = len(z)
     x = initial_states(z, c)
     x[0, M] = 0.0
@@ -194,6 +283,8 @@ def run_reference(meas: np.ndarray, cmd: np.ndarray, params: np.ndarray, dt_s: f
     z = np.asarray(meas[:, :M], dtype=np.float64)
     n = len(z)
     x0 = initial_states(z, cmd)
+    cmd = model_inputs(np.asarray(meas, dtype=np.float64), np.asarray(cmd, dtype=np.float64),
+                       cfg, float(dt_s))
     Q, P0, R = cfg.Q(), cfg.P0(), cfg.R()
     dims = (M, NMAX, NMAX)
     sps = [ukf.SigmaPoints(d, cfg.sigma_alpha, cfg.sigma_beta, cfg.sigma_kappa) for d in dims]
@@ -216,10 +307,11 @@ def run_reference(meas: np.ndarray, cmd: np.ndarray, params: np.ndarray, dt_s: f
         others = ((0.0, est[2].x[M], est[1].x[M]) if cfg.cross_feed_estimates
                   else (0.0, cmd[k, 1], cmd[k, 0]))
         lls = np.empty(3)
+        extra = np.r_[[cmd[k, 7]] * 3, [cmd[k, 8]] * 3, np.zeros(NMAX - 6)]  # adaptive Q
         try:
             for f in range(3):
-                prior, rep = ukf.predict(est[f], model(f, cmd[k], others[f]),
-                                         Q[f, :dims[f], :dims[f]], sps[f])
+                Qk = Q[f, :dims[f], :dims[f]] + np.diag(extra[:dims[f]])
+                prior, rep = ukf.predict(est[f], model(f, cmd[k], others[f]), Qk, sps[f])
                 up = ukf.update(prior, z[k], R, M)
                 est[f] = up.estimate
                 repairs[k, f] = rep + up.repairs

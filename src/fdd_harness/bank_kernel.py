@@ -78,22 +78,29 @@ def _robust_chol(A, n, L, work):
 
 
 @numba.njit(cache=True)
-def _fx(sig, kind, da_cmd, de_cmd, dr, thr, other, prm, dt, xdot, out):
-    """Model step of one sigma point; kind 0: 8 states; 1: + aileron; 2: + elevator."""
+def _fx(sig, kind, cmd, other, prm, dt, xdot, out):
+    """Model step of one sigma point; kind 0: 8 states; 1: + aileron; 2: + elevator.
+    ``cmd = [da, de, dr, throttle, wind_u, wind_v, wind_w, extra velocity variance, extra
+    rate variance]``."""
     if kind == 0:
-        step_into(sig, da_cmd, de_cmd, dr, thr, prm, dt, xdot, out)
+        step_into(sig, cmd[0], cmd[1], cmd[2], cmd[3], prm, dt, xdot, out, cmd[4], cmd[5],
+                  cmd[6])
     elif kind == 1:
-        step_into(sig, sig[M], other, dr, thr, prm, dt, xdot, out)
+        step_into(sig, sig[M], other, cmd[2], cmd[3], prm, dt, xdot, out, cmd[4], cmd[5],
+                  cmd[6])
         out[M] = sig[M]
     else:
-        step_into(sig, other, sig[M], dr, thr, prm, dt, xdot, out)
+        step_into(sig, other, sig[M], cmd[2], cmd[3], prm, dt, xdot, out, cmd[4], cmd[5],
+                  cmd[6])
         out[M] = sig[M]
 
 
 @numba.njit(cache=True)
 def ukf_step(x, P, n, kind, cmd, other, z, prm, dt, Q, R, wm0, wc0, wi, c_sqrt,
              sig, prop, L, work, xdot, res, S, loglik_out):
-    """Predict with ``cmd = [da, de, dr, throttle]`` (and ``other``, the other fault
+    """Predict with ``cmd = [da, de, dr, throttle, wind_u, wind_v, wind_w, dq_vel, dq_rate]``
+    (the last two: extra process-noise variance of the velocities and rates this step; and
+    ``other``, the other fault
     filter's surface estimate), then update with ``z``. Updates x, P in place; writes the
     residual into ``res``, S into ``S`` and (maha, log|S|, repairs) into ``loglik_out``.
     Returns False on a non-finite covariance."""
@@ -112,7 +119,7 @@ def ukf_step(x, P, n, kind, cmd, other, z, prm, dt, Q, R, wm0, wc0, wi, c_sqrt,
             sig[1 + n + k, i] = x[i] - d
     num = 2 * n + 1
     for s in range(num):
-        _fx(sig[s], kind, cmd[0], cmd[1], cmd[2], cmd[3], other, prm, dt, xdot, prop[s])
+        _fx(sig[s], kind, cmd, other, prm, dt, xdot, prop[s])
     # prior mean and covariance
     for i in range(n):
         acc = wm0 * prop[0, i]
@@ -125,6 +132,8 @@ def ukf_step(x, P, n, kind, cmd, other, z, prm, dt, Q, R, wm0, wc0, wi, c_sqrt,
             for s in range(1, num):
                 acc += wi * (prop[s, i] - x[i]) * (prop[s, j] - x[j])
             acc += 0.5 * (Q[i, j] + Q[j, i])
+            if i == j and i < 6:  # adaptive process noise: extra variance this step
+                acc += cmd[7] if i < 3 else cmd[8]
             P[i, j] = acc
             P[j, i] = acc
     # update, z = x[:M] + v

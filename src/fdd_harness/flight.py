@@ -6,16 +6,22 @@ flown first and the estimator bank run over its record afterwards (data flows on
 
 from __future__ import annotations
 
+import dataclasses
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from fdd_harness.air import STILL_AIR, Air
 from fdd_harness.autopilot import Autopilot, AutopilotGains, Targets
 from fdd_harness.faults import Fault, FaultSchedule
 from fdd_harness.plant import TRUTH_NAMES, TX, Commands, Plant, Trim
 from fdd_harness.sensors import MX, NoiseStd, Sensors
 
 CMD_NAMES = ("aileron_cmd_rad", "elevator_cmd_rad", "rudder_cmd_rad", "throttle_cmd")
+#: JSBSim trims in still air (its trim fails in a crosswind); the steady wind then rises
+#: linearly to its value over this time, inside the usual skipped start of a run.
+WIND_RAMP_S = 5.0
 #: What the autopilot reads, in :meth:`Autopilot.command`'s argument order.
 AUTOPILOT_INPUTS = ("phi_rad", "theta_rad", "p_rad_s", "q_rad_s", "r_rad_s", "airspeed_mps",
                     "altitude_m")
@@ -38,17 +44,39 @@ class FlightRecord:
         return len(self.t_s)
 
 
+@dataclass(frozen=True)
+class TargetChange:
+    """At ``at_s``, the autopilot targets it names change (None: unchanged)."""
+
+    at_s: float
+    roll_rad: float | None = None
+    altitude_m: float | None = None
+    airspeed_mps: float | None = None
+
+
 def fly(plant: Plant, *, airspeed_mps: float, altitude_m: float, duration_s: float,
         targets: Targets | None, gains: AutopilotGains | None, faults: list[Fault],
-        noise: NoiseStd, seed_sequence: np.random.SeedSequence) -> FlightRecord:
-    """Trim, then fly ``duration_s`` at the plant's sample time.
+        noise: NoiseStd, seed_sequence: np.random.SeedSequence, air: Air = STILL_AIR,
+        schedule: Sequence[TargetChange] = ()) -> FlightRecord:
+    """Trim (in still air), then fly ``duration_s`` at the plant's sample time in ``air``
+    (the steady wind rising to its value over the first ``WIND_RAMP_S``), the autopilot's
+    targets changing as ``schedule`` says.
 
-    ``seed_sequence`` gives two child streams: sensors, then fault motions.
+    ``seed_sequence`` gives three child streams: sensors, fault motions, turbulence (the
+    third is drawn only when there is turbulence, so still-air runs are as before).
     """
     sensor_seed, fault_seed = seed_sequence.spawn(2)
     dt = plant.dt_s
     n = int(round(duration_s / dt)) + 1
     trim = plant.trim(airspeed_mps, altitude_m)
+    wind = np.asarray(air.wind_ned_mps, dtype=float)
+    ramp_steps = int(round(WIND_RAMP_S / dt)) if wind.any() else 0
+    if air.turbulence is not None:
+        turb_seed = np.random.SeedSequence(seed_sequence.entropy,
+                                           spawn_key=(*seed_sequence.spawn_key, 2))
+        plant.start_turbulence(air.turbulence, int(turb_seed.generate_state(1)[0] >> 1))
+    gusts = sorted(air.gusts, key=lambda g: g.start_s)
+    changes = sorted(schedule, key=lambda c: c.at_s)
     targets = targets or Targets(airspeed_mps=airspeed_mps, altitude_m=altitude_m)
     ap = Autopilot(trim, targets, dt, gains)
     schedule = FaultSchedule(faults, np.random.default_rng(fault_seed))
@@ -69,6 +97,15 @@ def fly(plant: Plant, *, airspeed_mps: float, altitude_m: float, duration_s: flo
     status = "ok"
     last = n
     for k in range(1, n):
+        while changes and t[k - 1] >= changes[0].at_s - 1e-9:
+            ch = changes.pop(0)
+            ap.targets = dataclasses.replace(ap.targets, **{
+                f: getattr(ch, f) for f in ("roll_rad", "altitude_m", "airspeed_mps")
+                if getattr(ch, f) is not None})
+        if k <= ramp_steps:  # the steady wind rises from still air (the trim) to its value
+            plant.set_wind(wind * (k / ramp_steps))
+        while gusts and t[k - 1] >= gusts[0].start_s - 1e-9:
+            plant.start_gust(gusts.pop(0))
         tr, nz = truth[k - 1].tolist(), noise[k - 1].tolist()
         c = ap.command(*[tr[i] + nz[j] for i, j in ap_in])
         if schedule.faults:

@@ -139,14 +139,19 @@ I_G1, I_G2, I_G3, I_G4, I_G5, I_G6, I_G7, I_G8, I_PIEAR = range(_N, _N + 9)
 
 
 @numba.njit(cache=True, fastmath=False)
-def derivatives(x, da, de, dr, throttle, prm, out):
-    """State derivative of the 8-state model into ``out`` (no allocation)."""
+def derivatives(x, da, de, dr, throttle, prm, out, wu=0.0, wv=0.0, ww=0.0):
+    """State derivative of the 8-state model into ``out`` (no allocation).
+
+    ``x[:3]`` is the velocity over the ground (body axes, as an INS gives it); ``(wu, wv,
+    ww)`` the wind in body axes, so the aerodynamics see the air-relative velocity
+    ``x[:3] - wind`` (zero wind: the two are the same). Steady wind over the step."""
     u, v, w, p, q, r, phi, theta = x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7]
-    va = math.sqrt(u * u + v * v + w * w)
+    ua, vaa, wa = u - wu, v - wv, w - ww  # air-relative
+    va = math.sqrt(ua * ua + vaa * vaa + wa * wa)
     if va < 1.0:
         va = 1.0
-    alpha = math.atan2(w, u)
-    sb = v / va
+    alpha = math.atan2(wa, ua)
+    sb = vaa / va
     if sb > 1.0:
         sb = 1.0
     elif sb < -1.0:
@@ -186,9 +191,10 @@ def derivatives(x, da, de, dr, throttle, prm, out):
 
 
 @numba.njit(cache=True)
-def step_into(x, da, de, dr, throttle, prm, dt_s, xdot, out):
-    """One Euler step of the first 8 entries of ``x`` into ``out`` (no allocation)."""
-    derivatives(x, da, de, dr, throttle, prm, xdot)
+def step_into(x, da, de, dr, throttle, prm, dt_s, xdot, out, wu=0.0, wv=0.0, ww=0.0):
+    """One Euler step of the first 8 entries of ``x`` into ``out`` (no allocation); the
+    wind ``(wu, wv, ww)`` in body axes as :func:`derivatives` takes it."""
+    derivatives(x, da, de, dr, throttle, prm, xdot, wu, wv, ww)
     for i in range(N_STATES):
         out[i] = x[i] + dt_s * xdot[i]
 
@@ -196,10 +202,25 @@ def step_into(x, da, de, dr, throttle, prm, dt_s, xdot, out):
 def f(x: np.ndarray, u: np.ndarray, params: np.ndarray, dt_s: float) -> np.ndarray:
     """``x_next = f(x, u, params, dt_s)``: one Euler step of the 8-state model.
 
-    ``params`` is :meth:`ModelParams.vector`; ``u = [da, de, dr, throttle]``.
+    ``params`` is :meth:`ModelParams.vector`; ``u = [da, de, dr, throttle]``, optionally
+    followed by the wind in body axes ``[wu, wv, ww]`` (m/s).
     """
     x = np.asarray(x, dtype=np.float64)
     out = np.empty(N_STATES)
+    wind = (float(u[4]), float(u[5]), float(u[6])) if len(u) > 4 else (0.0, 0.0, 0.0)
     step_into(x, float(u[0]), float(u[1]), float(u[2]), float(u[3]), params, float(dt_s),
-              np.empty(N_STATES), out)
+              np.empty(N_STATES), out, *wind)
     return out
+
+
+def wind_from_air_data(meas_vel_body_mps: np.ndarray, airspeed_mps: np.ndarray,
+                       alpha_rad: np.ndarray, beta_rad: np.ndarray) -> np.ndarray:
+    """The wind in body axes an onboard computer infers: the measured velocity over the
+    ground minus the air-relative velocity from the measured air data (airspeed, angle of
+    attack, sideslip; ``alpha = atan2(w, u)``, ``beta = asin(v / V)`` as the model uses).
+    Arrays of n samples; returns (n, 3)."""
+    va = np.asarray(airspeed_mps, dtype=float)
+    ca, sa = np.cos(alpha_rad), np.sin(alpha_rad)
+    cb, sb = np.cos(beta_rad), np.sin(beta_rad)
+    air = np.stack([va * ca * cb, va * sb, va * sa * cb], axis=1)
+    return np.asarray(meas_vel_body_mps, dtype=float) - air

@@ -77,10 +77,35 @@ CATALOG: dict[str, str] = {
     "aileron_eff_rad": "fdd/aileron-eff-rad",
     "elevator_eff_rad": "fdd/elevator-eff-rad",
     "rudder_eff_rad": "fdd/rudder-eff-rad",
+    # the air (set by the scenario; never read by the estimator)
+    "wind_north_fps": "atmosphere/wind-north-fps",
+    "wind_east_fps": "atmosphere/wind-east-fps",
+    "wind_down_fps": "atmosphere/wind-down-fps",
+    "total_wind_north_fps": "atmosphere/total-wind-north-fps",
+    "total_wind_east_fps": "atmosphere/total-wind-east-fps",
+    "total_wind_down_fps": "atmosphere/total-wind-down-fps",
+    "turb_type": "atmosphere/turb-type",
+    "turb_severity": "atmosphere/turbulence/milspec/severity",
+    "turb_w20_fps": "atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps",
+    "random_seed": "atmosphere/randomseed",
+    "gust_rise_s": "atmosphere/cosine-gust/startup-duration-sec",
+    "gust_hold_s": "atmosphere/cosine-gust/steady-duration-sec",
+    "gust_fall_s": "atmosphere/cosine-gust/end-duration-sec",
+    "gust_magnitude_fps": "atmosphere/cosine-gust/magnitude-ft_sec",
+    "gust_frame": "atmosphere/cosine-gust/frame",
+    "gust_x": "atmosphere/cosine-gust/X-velocity-ft_sec",
+    "gust_y": "atmosphere/cosine-gust/Y-velocity-ft_sec",
+    "gust_z": "atmosphere/cosine-gust/Z-velocity-ft_sec",
+    "gust_start": "atmosphere/cosine-gust/start",
+    "v_north_fps": "velocities/v-north-fps",
+    "v_east_fps": "velocities/v-east-fps",
+    "v_down_fps": "velocities/v-down-fps",
     # propulsion and initial conditions
     "set_running": "propulsion/set-running",
     "ic_h_sl_ft": "ic/h-sl-ft",
     "ic_vt_fps": "ic/vt-fps",
+    "ic_vw_mag_fps": "ic/vw-mag-fps",
+    "ic_vw_dir_deg": "ic/vw-dir-deg",
     "ic_gamma_deg": "ic/gamma-deg",
     "ic_psi_deg": "ic/psi-true-deg",
     "ic_phi_deg": "ic/phi-deg",
@@ -107,6 +132,11 @@ TRUTH_SOURCES: tuple[tuple[str, str | None, float], ...] = (
     ("elevator_rad", "elevator_pos_rad", 1.0), ("rudder_rad", "rudder_pos_rad", 1.0),
     ("aileron_eff_rad", "aileron_eff_rad", 1.0), ("elevator_eff_rad", "elevator_eff_rad", 1.0),
     ("rudder_eff_rad", "rudder_eff_rad", 1.0), ("throttle", "throttle_cmd_norm", 1.0),
+    ("v_north_mps", "v_north_fps", FT_M), ("v_east_mps", "v_east_fps", FT_M),
+    ("v_down_mps", "v_down_fps", FT_M),
+    ("wind_north_mps", "total_wind_north_fps", FT_M),
+    ("wind_east_mps", "total_wind_east_fps", FT_M),
+    ("wind_down_mps", "total_wind_down_fps", FT_M),
 )
 TRUTH_NAMES = tuple(name for name, _, _ in TRUTH_SOURCES)
 TX = {name: i for i, name in enumerate(TRUTH_NAMES)}
@@ -262,10 +292,16 @@ class Plant:
 
     # -- trim ---------------------------------------------------------------------------
     def trim(self, airspeed_mps: float, altitude_m: float) -> Trim:
-        """Trim wings-level, straight and level flight; raises :class:`TrimError`."""
+        """Trim wings-level, straight and level flight in still air (turbulence off; wind
+        and turbulence are switched on after it: :meth:`set_wind`,
+        :meth:`start_turbulence`); raises :class:`TrimError`."""
         if not (airspeed_mps > 0 and altitude_m > 0):
             raise TrimError(f"airspeed {airspeed_mps!r} m/s, altitude {altitude_m!r} m: "
                             "expected both positive")
+        self._set("turb_type", 0)
+        # still air: JSBSim's initial conditions carry the horizontal wind (run_ic resets
+        # the atmosphere's to them), and its trim fails in a crosswind
+        self._set("ic_vw_mag_fps", 0.0)
         self._set("ic_h_sl_ft", altitude_m / FT_M)
         self._set("ic_vt_fps", airspeed_mps / FT_M)
         for key in ("ic_gamma_deg", "ic_psi_deg", "ic_phi_deg", "ic_beta_deg"):
@@ -277,6 +313,7 @@ class Plant:
         if not self._fdm.run_ic():
             raise PlantError(f"JSBSim rejected the initial conditions {airspeed_mps} m/s, "
                              f"{altitude_m} m")
+        self.set_wind((0.0, 0.0, 0.0))
         # Electric start-up that converges (aircraft-notes.md): running, throttle > 0,
         # one frame, then the trim.
         self._set("set_running", -1)
@@ -312,6 +349,36 @@ class Plant:
             theta_deg=math.degrees(self.get("theta_rad")), elevator_deg=math.degrees(elev),
             aileron_deg=math.degrees(ail), rudder_deg=math.degrees(rud), throttle=throttle)
         return self._trim
+
+    # -- the air ------------------------------------------------------------------------
+    def set_wind(self, wind_ned_mps) -> None:
+        """The steady wind from now on (the air's velocity over the ground, NED, m/s)."""
+        for key, v in zip(("wind_north_fps", "wind_east_fps", "wind_down_fps"), wind_ned_mps,
+                          strict=True):
+            self._set(key, float(v) / FT_M)
+
+    def start_turbulence(self, turbulence, seed: int) -> None:
+        """Switch on JSBSim's MIL-F-8785C turbulence (:class:`fdd_harness.air.Turbulence`),
+        its random numbers seeded with ``seed`` (same seed, same turbulence)."""
+        from fdd_harness.air import TURB_TYPE_MILSPEC
+
+        self._set("random_seed", int(seed))
+        self._set("turb_severity", turbulence.exceedance_index)
+        self._set("turb_w20_fps", turbulence.wind_at_6m_mps / FT_M)
+        self._set("turb_type", TURB_TYPE_MILSPEC)
+
+    def start_gust(self, gust) -> None:
+        """Start a one-minus-cosine gust (:class:`fdd_harness.air.Gust`) now."""
+        from fdd_harness.air import GUST_FRAME_NED
+
+        self._set("gust_rise_s", gust.rise_s)
+        self._set("gust_hold_s", gust.hold_s)
+        self._set("gust_fall_s", gust.fall_s)
+        self._set("gust_magnitude_fps", gust.magnitude_mps / FT_M)
+        self._set("gust_frame", GUST_FRAME_NED)
+        for key, c in zip(("gust_x", "gust_y", "gust_z"), gust.direction_ned, strict=True):
+            self._set(key, c)
+        self._set("gust_start", 1)
 
     # -- stepping -----------------------------------------------------------------------
     def _write_commands(self, cmd: Commands) -> None:

@@ -22,9 +22,11 @@ from pydantic import (
     model_validator,
 )
 
+from fdd_harness.air import SEVERITY, Air, Gust, Turbulence
 from fdd_harness.autopilot import PID, AutopilotGains
 from fdd_harness.bank import BankConfig
 from fdd_harness.faults import KINDS, SURFACE_SIDES, Fault
+from fdd_harness.flight import TargetChange
 from fdd_harness.paths import aircraft_problems, known_aircraft
 from fdd_harness.scoring import DEFAULT_CLEAR_GRACE_S
 
@@ -91,9 +93,77 @@ class GainsCfg(_Strict):
     yaw_damper_rad_per_rad_s: float | None = None
 
 
+class ScheduleEntry(_Strict):
+    """At ``at_s`` the targets named here change; the others stay as they are."""
+
+    at_s: float = Field(gt=0)
+    roll_deg: float | None = Field(None, ge=-45, le=45)
+    altitude_m: float | None = Field(None, gt=0, le=20_000)
+    airspeed_mps: float | None = Field(None, gt=0, le=200)
+
+    @model_validator(mode="after")
+    def _names_a_target(self) -> ScheduleEntry:
+        if self.roll_deg is None and self.altitude_m is None and self.airspeed_mps is None:
+            raise ValueError("a schedule entry changes at least one of roll_deg, altitude_m, "
+                             "airspeed_mps")
+        return self
+
+
 class AutopilotCfg(_Strict):
     targets: TargetsCfg = TargetsCfg()
     gains: GainsCfg = GainsCfg()
+    schedule: list[ScheduleEntry] = Field([], max_length=1000)
+
+    @model_validator(mode="after")
+    def _in_order(self) -> AutopilotCfg:
+        for i in range(1, len(self.schedule)):
+            if not self.schedule[i].at_s > self.schedule[i - 1].at_s:
+                raise ValueError(f"schedule.{i}: at_s {self.schedule[i].at_s} is not after "
+                                 f"schedule.{i - 1}'s {self.schedule[i - 1].at_s}: entries "
+                                 "in time order")
+        return self
+
+
+Vector3 = tuple[float, float, float]
+
+
+class TurbulenceCfg(_Strict):
+    """JSBSim's MIL-F-8785C (Dryden) turbulence; ``wind_at_6m_mps`` defaults from the
+    severity (MIL-F-8785C: 15, 30, 45 kt at 20 ft)."""
+
+    severity: Literal["light", "moderate", "severe"]
+    wind_at_6m_mps: float | None = Field(None, ge=0, le=60)
+
+
+class GustCfg(_Strict):
+    start_s: float = Field(ge=0)
+    rise_s: float = Field(gt=0, le=60)
+    hold_s: float = Field(0.0, ge=0, le=600)
+    fall_s: float = Field(gt=0, le=60)
+    magnitude_mps: float = Field(gt=0, le=40)
+    direction_ned: list[float] = Field(min_length=3, max_length=3)
+
+    @field_validator("direction_ned")
+    @classmethod
+    def _nonzero(cls, v: list[float]) -> list[float]:
+        if not math.sqrt(sum(c * c for c in v)) > 1e-9:
+            raise ValueError("expected a non-zero direction [north, east, down]")
+        return v
+
+
+class EnvironmentCfg(_Strict):
+    """The air (all optional: still air without it)."""
+
+    wind_ned_mps: list[float] = Field([0.0, 0.0, 0.0], min_length=3, max_length=3)
+    turbulence: TurbulenceCfg | None = None
+    gusts: list[GustCfg] = Field([], max_length=100)
+
+    @field_validator("wind_ned_mps")
+    @classmethod
+    def _wind(cls, v: list[float]) -> list[float]:
+        if math.sqrt(sum(c * c for c in v)) > 40:
+            raise ValueError("expected a steady wind of at most 40 m/s")
+        return v
 
 
 class NoiseCfg(_Strict):
@@ -171,8 +241,14 @@ _BANK = BankConfig()
 #: (alpha_i dropped, each fault filter fed the other's latest estimate); ``robust``: the full
 #: Gaussian likelihood and the command cross-fed (meets the targets against our plant).
 PRESETS: dict[str, dict[str, Any]] = {
-    "paper": {"use_alpha_term": False, "cross_feed": "estimate"},
-    "robust": {"use_alpha_term": True, "cross_feed": "command"},
+    "paper": {"use_alpha_term": False, "cross_feed": "estimate", "air_relative": False,
+              "turbulence_q_velocity_per_mps": 0.0, "turbulence_q_rate_per_m": 0.0,
+              "actuator_tau_s": 0.0},
+    # chosen on the held-out tuning sweeps (environment_holdout, tuning_holdout): README
+    "robust": {"use_alpha_term": True, "cross_feed": "command", "air_relative": True,
+               "air_smooth_s": 0.1, "turbulence_q_velocity_per_mps": 0.15,
+               "turbulence_q_rate_per_m": 1.0, "turbulence_floor_mps": 0.15,
+               "actuator_tau_s": 0.02},
 }
 DEFAULT_PRESET = "robust"
 
@@ -203,6 +279,20 @@ class FddCfg(_Strict):
     q_surface_rad: float = Field(_BANK.q_surface_rad, gt=0, le=10)
     #: what R assumes; None: the scenario's sensor noise
     assumed_noise_std: AssumedNoiseCfg | None = None
+    #: aerodynamics from the air-relative velocity of the measured air data (wind and
+    #: turbulence seen as the onboard computer sees them); False: as if the air were still
+    air_relative: bool = _BANK.air_relative
+    #: adaptive process noise from the turbulence intensity the air data show (0: off)
+    turbulence_q_velocity_per_mps: float = Field(_BANK.turbulence_q_velocity_per_mps, ge=0,
+                                                 le=10)
+    turbulence_q_rate_per_m: float = Field(_BANK.turbulence_q_rate_per_m, ge=0, le=10)
+    turbulence_window_s: float = Field(_BANK.turbulence_window_s, gt=0, le=60)
+    turbulence_smooth_s: float = Field(_BANK.turbulence_smooth_s, gt=0, le=60)
+    air_smooth_s: float = Field(_BANK.air_smooth_s, gt=0, le=60)
+    turbulence_floor_mps: float = Field(_BANK.turbulence_floor_mps, ge=0, le=20)
+    #: the onboard actuator model: first-order lag (0: none) and rate limit
+    actuator_tau_s: float = Field(_BANK.actuator_tau_s, ge=0, le=1)
+    actuator_rate_limit_rad_s: float = Field(_BANK.actuator_rate_limit_rad_s, gt=0, le=100)
 
     @model_validator(mode="before")
     @classmethod
@@ -230,6 +320,7 @@ class Scenario(_Strict):
     initial: Initial = Initial()
     autopilot: AutopilotCfg = AutopilotCfg()
     sensors: SensorsCfg = SensorsCfg()
+    environment: EnvironmentCfg = EnvironmentCfg()
     faults: list[FaultCfg] = []
     fdd: FddCfg = FddCfg.model_validate({})
     report: ReportCfg = ReportCfg()
@@ -271,6 +362,14 @@ class Scenario(_Strict):
                         f"faults.{i} ({f.surface}, [{f.start_s}, {f.end_s}] s) overlaps "
                         f"faults.{j} ({g.surface}, [{g.start_s}, {g.end_s}] s) on "
                         f"{' and '.join(sorted(shared))}: one fault per actuator at a time")
+        for i, e in enumerate(self.autopilot.schedule):
+            if e.at_s >= self.duration_s:
+                raise ValueError(f"autopilot.schedule.{i}: at_s {e.at_s} is not inside the "
+                                 f"run (0, {self.duration_s}) s")
+        for i, g in enumerate(self.environment.gusts):
+            if g.start_s >= self.duration_s:
+                raise ValueError(f"environment.gusts.{i}: start_s {g.start_s} is not inside "
+                                 f"the run [0, {self.duration_s}) s")
         if self.report.skip_initial_s >= self.duration_s:
             raise ValueError(f"report.skip_initial_s {self.report.skip_initial_s} leaves "
                              f"nothing of the {self.duration_s} s run to score")
@@ -291,6 +390,21 @@ class Scenario(_Strict):
 
     def fault_list(self) -> list[Fault]:
         return [f.to_fault() for f in self.faults]
+
+    def air(self) -> Air:
+        env = self.environment
+        turb = None
+        if env.turbulence is not None:
+            w20 = env.turbulence.wind_at_6m_mps
+            turb = Turbulence(env.turbulence.severity,
+                              SEVERITY[env.turbulence.severity][0] if w20 is None else w20)
+        return Air(wind_ned_mps=tuple(env.wind_ned_mps), turbulence=turb,
+                   gusts=tuple(Gust(g.start_s, g.rise_s, g.hold_s, g.fall_s, g.magnitude_mps,
+                                    tuple(g.direction_ned)) for g in env.gusts))
+
+    def target_changes(self) -> list[TargetChange]:
+        return [TargetChange(e.at_s, None if e.roll_deg is None else math.radians(e.roll_deg),
+                             e.altitude_m, e.airspeed_mps) for e in self.autopilot.schedule]
 
     def effective(self, seed: int | None = None) -> dict[str, Any]:
         """The whole configuration after defaults and presets, as JSON-ready data (the

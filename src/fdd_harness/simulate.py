@@ -59,7 +59,15 @@ def bank_config(scn: Scenario) -> BankConfig:
                       ratio_threshold=f.ratio_threshold,
                       confirm_probability=f.confirm_probability,
                       confirm_samples=f.confirm_samples,
-                      cross_feed_estimates=f.cross_feed == "estimate")
+                      cross_feed_estimates=f.cross_feed == "estimate",
+                      air_relative=f.air_relative, air_smooth_s=f.air_smooth_s,
+                      turbulence_q_velocity_per_mps=f.turbulence_q_velocity_per_mps,
+                      turbulence_q_rate_per_m=f.turbulence_q_rate_per_m,
+                      turbulence_window_s=f.turbulence_window_s,
+                      turbulence_smooth_s=f.turbulence_smooth_s,
+                      turbulence_floor_mps=f.turbulence_floor_mps,
+                      actuator_tau_s=f.actuator_tau_s,
+                      actuator_rate_limit_rad_s=f.actuator_rate_limit_rad_s)
 
 
 def run_scenario(scn: Scenario, *, seed: int | None = None, plant: Plant | None = None,
@@ -83,12 +91,15 @@ def run_scenario(scn: Scenario, *, seed: int | None = None, plant: Plant | None 
                       altitude_m=tg.altitude_m or scn.initial.altitude_m,
                       roll_rad=math.radians(tg.roll_deg))
     try:
-        if plant is None or plant.aircraft != scn.aircraft or plant.dt_s != scn.dt_s:
+        air = scn.air()
+        if (plant is None or plant.aircraft != scn.aircraft or plant.dt_s != scn.dt_s
+                or air.stateful):  # JSBSim keeps turbulence and gust state: a new plant
             plant = Plant(scn.aircraft, scn.dt_s)
         rec = fly(plant, airspeed_mps=scn.initial.airspeed_mps,
                   altitude_m=scn.initial.altitude_m, duration_s=scn.duration_s,
                   targets=targets, gains=scn.gains(), faults=scn.fault_list(), noise=noise,
-                  seed_sequence=np.random.SeedSequence(seed))
+                  seed_sequence=np.random.SeedSequence(seed), air=air,
+                  schedule=scn.target_changes())
     except PlantError as exc:
         return Outcome({**base, "status": "failed", "reason": str(exc),
                         "wall_s": round(time.perf_counter() - t_wall, 3)}, None)
@@ -149,6 +160,10 @@ def timeseries(rec: FlightRecord, bank: BankResult, faults) -> dict[str, np.ndar
         cols[f"est_{name}"] = bank.fused[:, i]
     cols["true_altitude_m"] = rec.truth[:, TX["altitude_m"]]
     cols["true_airspeed_mps"] = rec.truth[:, TX["airspeed_mps"]]
+    for axis in ("north", "east", "down"):  # the plant's air and ground velocity (truth only)
+        cols[f"true_wind_{axis}_mps"] = rec.truth[:, TX[f"wind_{axis}_mps"]]
+    for axis in ("north", "east", "down"):
+        cols[f"true_v_{axis}_mps"] = rec.truth[:, TX[f"v_{axis}_mps"]]
     deg = np.degrees
     cols["aileron_cmd_deg"] = deg(rec.cmd[:, 0])
     cols["aileron_true_deg"] = deg(rec.truth[:, TX["aileron_eff_rad"]])

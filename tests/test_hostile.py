@@ -156,7 +156,7 @@ def test_unreachable_scheduler_is_refused_in_seconds_and_blocks_nothing(tmp_path
     sweep.write_text(yaml.safe_dump({"name": "sw", "base": "base.yaml", "runs": 2}))
     rc, _, err, _, wall = cli("sweep", sweep, "--out", tmp_path / "o", "--scheduler",
                               "tcp://127.0.0.1:1")
-    assert rc == 2 and "cannot reach a Dask scheduler" in err and wall < 20
+    assert rc == 2 and "no Dask scheduler answered" in err and wall < 20
     assert not (tmp_path / "o" / "runs.csv").exists()
 
 
@@ -242,7 +242,7 @@ def test_output_folder_rules(tmp_path):
         want = 0o777 & ~_umask() if p.is_dir() else 0o666 & ~_umask()
         assert mode == want, (p, oct(mode))
     # our own earlier output is replaced whole: no stale plots beside new data
-    (out / "plots" / "stale.png").write_bytes(b"old")
+    assert (out / "plots" / "surfaces.png").exists()
     (out / ".timeseries.csv.abcd1234.tmp").write_text("left by a killed write")
     rc, _, err, _, _ = cli("run", f, "--out", out, "--no-plots")
     assert rc == 0, err
@@ -277,3 +277,100 @@ def _umask():
     m = os.umask(0)
     os.umask(m)
     return m
+
+
+@pytest.mark.slow
+def test_our_folder_with_a_strangers_file_is_refused_and_kept(tmp_path):
+    f = write(tmp_path, SHORT)
+    out = tmp_path / "o"
+    rc, _, err, _, _ = cli("run", f, "--out", out, "--no-plots")
+    assert rc == 0, err
+    (out / "user_notes.txt").write_text("mine")
+    rc, _, err, _, _ = cli("run", f, "--out", out, "--no-plots")
+    assert_clean_refusal(rc, err, "user_notes.txt")
+    assert (out / "user_notes.txt").read_text() == "mine"
+    # a copied marker beside someone's files does not make them ours
+    fake = tmp_path / "fake"
+    fake.mkdir()
+    (fake / ".fdd-harness.json").write_bytes((out / ".fdd-harness.json").read_bytes())
+    (fake / "thesis.tex").write_text("precious")
+    rc, _, err, _, _ = cli("run", f, "--out", fake)
+    assert_clean_refusal(rc, err, "thesis.tex")
+    assert (fake / "thesis.tex").exists()
+    # a symbolic link as --out is refused
+    (tmp_path / "lnk").symlink_to(out)
+    rc, _, err, _, _ = cli("run", f, "--out", tmp_path / "lnk")
+    assert_clean_refusal(rc, err, "symbolic link")
+
+
+@pytest.mark.slow
+def test_a_killed_first_write_leaves_nothing_after_the_next_run(tmp_path):
+    f = write(tmp_path, SHORT)
+    stale = tmp_path / ".o.stage-999999999-abcd1234"  # a dead process's staging folder
+    stale.mkdir()
+    (stale / "timeseries.csv").write_text("partial")
+    rc, _, err, _, _ = cli("run", f, "--out", tmp_path / "o", "--no-plots")
+    assert rc == 0, err
+    assert not stale.exists() and not list(tmp_path.glob(".o.*"))
+
+
+def test_a_scheduler_that_is_not_dask_is_exit_2(tmp_path):
+    import socket
+    import threading
+
+    srv = socket.socket()
+    srv.bind(("127.0.0.1", 0))
+    srv.listen(4)
+    port = srv.getsockname()[1]
+
+    def garbage():
+        srv.settimeout(20)
+        try:
+            while True:
+                conn, _ = srv.accept()
+                conn.sendall(b"\xff" * 64 + b"HTTP/1.1 200 OK\r\n\r\n")
+                conn.close()
+        except OSError:
+            pass
+
+    threading.Thread(target=garbage, daemon=True).start()
+    shutil.copy(ROOT / "scenarios" / "paper_floating_aileron.yaml", tmp_path / "base.yaml")
+    sweep = write(tmp_path, {"name": "sw", "base": "base.yaml", "runs": 2}, "sw.yaml")
+    try:
+        rc, _, err, _, wall = cli("sweep", sweep, "--out", tmp_path / "o", "--scheduler",
+                                  f"tcp://127.0.0.1:{port}")
+    finally:
+        srv.close()
+    assert_clean_refusal(rc, err, "--scheduler")
+    rc, _, err, _, _ = cli("sweep", sweep, "--out", tmp_path / "o", "--scheduler", "nonsense")
+    assert_clean_refusal(rc, err, "expected an address")
+
+
+def test_the_wrong_kind_of_file_is_named(tmp_path):
+    shutil.copy(ROOT / "scenarios" / "paper_floating_aileron.yaml", tmp_path / "base.yaml")
+    sweep = write(tmp_path, {"name": "sw", "base": "base.yaml", "runs": 2}, "sw.yaml")
+    rc, _, err, _, _ = cli("run", sweep, "--out", tmp_path / "o")
+    assert_clean_refusal(rc, err, "is a sweep file")
+    rc, _, err, _, _ = cli("sweep", tmp_path / "base.yaml", "--out", tmp_path / "o")
+    assert_clean_refusal(rc, err, "is not a sweep file")
+    # YAML reads 1e6 as text: the message says how to write it
+    f = write(tmp_path, "name: x\nduration_s: 1e6\n", "e.yaml")
+    rc, _, err, _, _ = cli("validate", f)
+    assert_clean_refusal(rc, err, "1.0e+6")
+    f = write(tmp_path, {**SHORT, "fdd": [1, 2]}, "m.yaml")
+    rc, _, err, _, _ = cli("validate", f)
+    assert rc == 2 and "FddCfg" not in err and "mapping" in err
+
+
+@pytest.mark.slow
+def test_report_refuses_truncated_or_foreign_run_files(tmp_path):
+    f = write(tmp_path, SHORT)
+    out = tmp_path / "o"
+    assert cli("run", f, "--out", out, "--no-plots")[0] == 0
+    csv = (out / "timeseries.csv").read_text().splitlines()
+    (out / "timeseries.csv").write_text("\n".join(csv[:1]) + "\n")
+    rc, _, err, _, _ = cli("report", out)
+    assert_clean_refusal(rc, err, "cannot be read")
+    (out / "timeseries.csv").write_text("1,2,3\n4,5,6\n")
+    rc, _, err, _, _ = cli("report", out)
+    assert_clean_refusal(rc, err, "lacks columns")

@@ -101,6 +101,19 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _expect_kind(path, kind: str) -> None:
+    """A scenario file given to ``sweep``, or a sweep file to ``run``, is named as such."""
+    from fdd_harness.scenario import ScenarioError, read_yaml
+
+    is_sweep = _is_sweep_file(read_yaml(path))
+    if kind == "scenario" and is_sweep:
+        raise ScenarioError([f"{path}: is a sweep file (base, runs, vary); run it with "
+                             "fdd-harness sweep"])
+    if kind == "sweep" and not is_sweep:
+        raise ScenarioError([f"{path}: is not a sweep file (expected base, runs and vary); "
+                             "a scenario runs with fdd-harness run"])
+
+
 def _compile_note() -> None:
     """Say so when the filter kernels will be compiled (first run only)."""
     from pathlib import Path
@@ -124,6 +137,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from fdd_harness.scenario import ScenarioError, load_scenario
 
     try:
+        _expect_kind(args.file, "scenario")
         scn = load_scenario(args.file)
         out = check_out_dir(args.out, "run")  # before any work: a bad --out is exit 2 now
     except (ScenarioError, OutputError) as exc:
@@ -177,9 +191,11 @@ def _fault_verdict(f: dict) -> str:
     if f.get("estimate_rms_deg") is not None:
         out += f", estimate RMS {f['estimate_rms_deg']:.3f} deg"
     clear = f.get("time_to_clear_s")
-    if f["detected"]:
+    if f["detected"] and f.get("ended_in_run", True):
         out += ", cleared " + (f"{clear:.2f} s after the end" if clear is not None
                                else "never (still declared at the end)")
+    elif f["detected"]:
+        out += " (the run ended during the fault)"
     return out + tail
 
 
@@ -189,12 +205,14 @@ def _cmd_report(args: argparse.Namespace) -> int:
     out = Path(args.dir)
     try:
         if (out / "runs.csv").is_file() and (out / "summary.json").is_file():
-            from fdd_harness.sweep_report import sweep_plots
+            from fdd_harness.sweep_report import check_sweep_files, sweep_plots
 
+            check_sweep_files(out)
             written = sweep_plots(out)
         elif (out / "timeseries.csv").is_file() and (out / "summary.json").is_file():
-            from fdd_harness.report import run_plots
+            from fdd_harness.report import check_run_files, run_plots
 
+            check_run_files(out)
             written = run_plots(out)
         else:
             raise UsageError([f"fdd-harness report: {out}: no timeseries.csv + summary.json "
@@ -213,6 +231,10 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     from fdd_harness.scenario import ScenarioError
     from fdd_harness.sweep import SweepInterrupted, run_sweep
 
+    try:
+        _expect_kind(args.file, "sweep")
+    except ScenarioError as exc:
+        raise UsageError(exc.errors) from None
     if not args.scheduler:
         _compile_note()
     try:

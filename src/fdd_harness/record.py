@@ -25,6 +25,11 @@ from pathlib import Path
 from typing import Any
 
 MARKER = ".fdd-harness.json"
+#: What an output of each kind holds: anything else in its folder is not ours.
+OUR_FILES = {"run": {"timeseries.csv", "summary.json"},
+             "sweep": {"runs.csv", "summary.json"}}
+OUR_PLOTS = {"run": {"surfaces.png", "probabilities.png", "states.png", "onsets.png"},
+             "sweep": {"rms_capacity.png", "delays.png", "confusion.png"}}
 _TMP_FILE = re.compile(r"^\..+\.[A-Za-z0-9_]{8}\.tmp$")  # atomic_write's temporary files
 
 
@@ -111,6 +116,9 @@ def check_out_dir(out: str | Path, kind: str) -> Path:
     if not text.strip():
         raise OutputError(["--out: '': expected a folder name"])
     path = Path(out)
+    if path.is_symlink():
+        raise OutputError([f"--out: {path}: is a symbolic link; give the folder itself "
+                           f"({path.resolve()})"])
     for parent in [path, *path.parents]:  # a file where a folder is needed
         if parent.exists() and not parent.is_dir():
             what = "is" if parent == path else f"is under {parent}, which is"
@@ -128,22 +136,68 @@ def check_out_dir(out: str | Path, kind: str) -> Path:
         if marker is not None and marker.get("kind") != kind:
             raise OutputError([f"--out: {path}: holds a {marker.get('kind')}'s output; a "
                                f"{kind} needs another folder"])
+        if marker is not None:  # ours: but every file in it must be ours too
+            strangers = _not_ours(path, kind)
+            if strangers:
+                shown = ", ".join(strangers[:3]) + (" ..." if len(strangers) > 3 else "")
+                raise OutputError([f"--out: {path}: an earlier {kind}'s output, but it also "
+                                   f"holds files that are not ours ({shown}); move them, or "
+                                   "use another folder"])
         remove_leftovers(path)
+    remove_stale_stages(path)
     base = path if path.exists() else next(p for p in path.parents if p.exists())
     if not os.access(base, os.W_OK | os.X_OK):
         raise OutputError([f"--out: {path}: {base} is not writable"])
     return path
 
 
+def _not_ours(folder: Path, kind: str) -> list[str]:
+    out = []
+    for p in sorted(folder.iterdir()):
+        name = p.name
+        if name == MARKER or _TMP_FILE.match(name):
+            continue
+        if name == "plots" and p.is_dir() and not p.is_symlink():
+            out += [f"plots/{q.name}" for q in sorted(p.iterdir())
+                    if q.name not in OUR_PLOTS[kind] and not _TMP_FILE.match(q.name)]
+        elif name not in OUR_FILES[kind] or not p.is_file() or p.is_symlink():
+            out.append(name + ("/" if p.is_dir() else ""))
+    return out
+
+
 def remove_leftovers(folder: Path) -> None:
-    """Remove temporary files of ours that a killed write left behind."""
-    for p in folder.iterdir():
-        if p.is_file() and _TMP_FILE.match(p.name):
-            p.unlink(missing_ok=True)
-    for p in folder.parent.glob(f".{folder.name}.stage-*"):
-        shutil.rmtree(p, ignore_errors=True)
-    for p in folder.parent.glob(f".{folder.name}.old-*"):
-        shutil.rmtree(p, ignore_errors=True)
+    """Remove temporary files of ours that a killed write left behind in ``folder``."""
+    for sub in (folder, folder / "plots"):
+        if sub.is_dir():
+            for p in sub.iterdir():
+                if p.is_file() and _TMP_FILE.match(p.name):
+                    p.unlink(missing_ok=True)
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def remove_stale_stages(folder: Path) -> None:
+    """Remove staging and swap folders beside ``folder`` that a killed run left (named
+    with their process id: a live run's are left alone)."""
+    parent = folder.parent if str(folder.parent) else Path(".")
+    if not parent.is_dir():
+        return
+    for p in list(parent.glob(f".{folder.name}.stage-*")) + \
+            list(parent.glob(f".{folder.name}.old-*")):
+        m = re.match(rf"^\.{re.escape(folder.name)}\.(?:stage|old)-(\d+)-", p.name)
+        if m is None or not _pid_alive(int(m.group(1))):
+            if p.is_symlink() or p.is_file():
+                p.unlink(missing_ok=True)
+            else:
+                shutil.rmtree(p, ignore_errors=True)
 
 
 @contextlib.contextmanager
@@ -153,14 +207,15 @@ def replace_dir(out: Path, kind: str) -> Iterator[Path]:
     ``out`` stays as it was."""
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    stage = Path(tempfile.mkdtemp(prefix=f".{out.name}.stage-", dir=out.parent))
+    stage = Path(tempfile.mkdtemp(prefix=f".{out.name}.stage-{os.getpid()}-", dir=out.parent))
     try:
         os.chmod(stage, DIR_MODE)
         write_marker(stage, kind)
         yield stage
         old = None
         if out.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.parent))
+            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-{os.getpid()}-",
+                                        dir=out.parent))
             os.rmdir(old)
             os.replace(out, old)
         os.replace(stage, out)

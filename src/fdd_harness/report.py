@@ -45,17 +45,23 @@ def _mark_faults(ax, faults, surface_mode=None, label=True):
     """Shade each fault window; dashed line at onset, solid at detection."""
     for f in faults:
         mode = SURFACE_MODE.get(f["surface"])
-        if surface_mode is not None and mode != surface_mode:
+        if (surface_mode is not None and mode != surface_mode) or not f.get("reached", True):
             continue
         ax.axvspan(f["start_s"], f["end_s"], **FAULT_SHADE,
-                   label=f"fault: {f['surface']} {f['kind']}" if label else None)
+                   label="fault window" if label else None)
         ax.axvline(f["start_s"], color="k", ls="--", lw=0.9,
                    label="onset" if label else None)
         if f.get("detected"):
             t = f["start_s"] + f["detection_delay_s"]
-            ax.axvline(t, color="k", lw=1.4,
+            ax.axvline(t, color="k", lw=1.4, ls="-.",
                        label=f"detected +{f['detection_delay_s']:.2f} s" if label else None)
         label = False
+
+
+def _mark_end(ax, summary, t_end):
+    """A failed run's end, where the record stops."""
+    if summary.get("status") != "ok":
+        ax.axvline(t_end, color="tab:red", lw=2.0, label="run ended (failed)")
 
 
 def _fill_declared(ax, t, decl, lo=0.0, hi=1.0):
@@ -76,6 +82,33 @@ def _dedupe_legend(ax, sources=None):
             seen.setdefault(ll, hh)
     if seen:
         ax.legend(seen.values(), seen.keys(), **_LEGEND)
+
+
+RUN_COLUMNS = ("t_s", "declared_mode", "decision_ratio", *(
+    f"{s}_{w}_deg" for s in ("aileron", "elevator") for w in ("cmd", "true", "est")), *(
+    f"p_{st}_{m}" for st in ("raw", "filtered", "decided") for m in MODES))
+
+
+def check_run_files(out_dir: str | Path) -> None:
+    """Raise ValueError unless ``DIR`` holds a readable run output (the columns the plots
+    need, numeric and finite times in order, known modes, a summary with its scores)."""
+    out_dir = Path(out_dir)
+    summary = json.loads((out_dir / "summary.json").read_text())
+    if not isinstance(summary, dict) or "scenario" not in summary or "seed" not in summary:
+        raise ValueError("summary.json is not a run summary")
+    df = pd.read_csv(out_dir / "timeseries.csv")
+    missing = [c for c in RUN_COLUMNS if c not in df.columns]
+    if missing:
+        raise ValueError(f"timeseries.csv lacks columns {missing[:4]}")
+    t = pd.to_numeric(df["t_s"], errors="coerce").to_numpy(float)
+    if len(t) < 2 or not np.all(np.isfinite(t)) or not np.all(np.diff(t) > 0):
+        raise ValueError("timeseries.csv: t_s is not an increasing series of times")
+    bad = sorted(set(df["declared_mode"].astype(str)) - set(MODES) - {"aileron+elevator"})
+    if bad:
+        raise ValueError(f"timeseries.csv: declared_mode holds {bad[:3]}")
+    for c in RUN_COLUMNS[2:]:
+        if pd.to_numeric(df[c], errors="coerce").isna().all():
+            raise ValueError(f"timeseries.csv: column {c} holds no numbers")
 
 
 def run_plots(out_dir: str | Path) -> list[Path]:
@@ -99,6 +132,7 @@ def run_plots(out_dir: str | Path) -> list[Path]:
         ax.plot(t, df[f"{surf}_est_deg"], color=COLORS[surf], lw=1.0, ls="--",
                 label=f"UKF estimate ({surf} filter)")
         ax.set_ylabel(f"{surf} (deg)")
+        _mark_end(ax, summary, t[-1])
         _dedupe_legend(ax)
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("time (s)")
@@ -130,6 +164,7 @@ def run_plots(out_dir: str | Path) -> list[Path]:
     ax.set_ylabel("P_max / P_2nd")
     ax.grid(alpha=0.3)
     for a in axes:
+        _mark_end(a, summary, t[-1])
         _dedupe_legend(a)
     axes[-1].set_xlabel("time (s)")
     axes[0].set_title(f"{head}: mode probabilities (raw, moving average, decided) and the "
@@ -177,7 +212,7 @@ def _onsets(df: pd.DataFrame, summary: dict, faults: list[dict], path: Path) -> 
         a1.plot(t[w], df.loc[w, f"{surf}_cmd_deg"], color="grey", lw=0.8, label="commanded")
         a1.plot(t[w], df.loc[w, f"{surf}_true_deg"], color="k", lw=1.2, label="true")
         a1.plot(t[w], df.loc[w, f"{surf}_est_deg"], color=COLORS[surf], ls="--", lw=1.0,
-                label="estimate")
+                label=f"estimate ({surf} filter)")
         a1.set_ylabel(f"{surf} (deg)")
         for mname in MODES:
             a2.plot(t[w], df.loc[w, f"p_filtered_{mname}"], color=COLORS[mname], lw=1.0,

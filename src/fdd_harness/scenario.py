@@ -408,10 +408,26 @@ class Scenario(_Strict):
 
     def effective(self, seed: int | None = None) -> dict[str, Any]:
         """The whole configuration after defaults and presets, as JSON-ready data (the
-        ``config`` of every summary); ``seed`` replaces the scenario's when given."""
+        ``config`` of every summary); ``seed`` replaces the scenario's when given. Values
+        left to defaults that depend on other fields (the autopilot's targets and gains,
+        the noise R assumes) are filled in with what is used."""
         data = self.model_dump(mode="json")
         if seed is not None:
             data["seed"] = int(seed)
+        tg = data["autopilot"]["targets"]
+        tg["airspeed_mps"] = tg["airspeed_mps"] or self.initial.airspeed_mps
+        tg["altitude_m"] = tg["altitude_m"] or self.initial.altitude_m
+        g = self.gains()
+        data["autopilot"]["gains"] = {
+            loop: dict(getattr(g, loop).__dict__)
+            for loop in ("roll", "pitch", "altitude_to_pitch", "airspeed")} | {
+            "yaw_damper_rad_per_rad_s": g.yaw_damper_rad_per_rad_s,
+            "pitch_cmd_limit_rad": g.pitch_cmd_limit_rad,
+            "altitude_filter_tau_s": g.altitude_filter_tau_s}
+        if data["fdd"]["assumed_noise_std"] is None:
+            n = data["sensors"]["noise_std"]
+            data["fdd"]["assumed_noise_std"] = {k: n[k] for k in ("velocity_mps", "angle_deg",
+                                                                  "rate_dps")}
         return data
 
 
@@ -447,6 +463,14 @@ def _format(where: str, err: dict[str, Any]) -> str:
         shown_value, msg = "missing", "a required field"
     if err["type"] == "extra_forbidden":
         msg = "unknown field (check the spelling)"
+    msg = re.sub(r"valid dictionary or instance of \w+", "a mapping of fields", msg)
+    if isinstance(value, str) and err["type"] in ("float_type", "int_type", "float_parsing",
+                                                   "int_parsing"):
+        try:
+            float(value)
+            msg += f" (YAML reads {value} as text: write it with a point, e.g. 1.0e+6)"
+        except ValueError:
+            pass
     return f"{where}: {path}: {shown_value}: {msg if len(msg) <= 400 else msg[:397] + '...'}"
 
 

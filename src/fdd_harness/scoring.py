@@ -209,7 +209,7 @@ def score_fault(fault: Any, tl: _Timeline, d: np.ndarray, spans: list[Span], *,
     mode = SURFACE_MODE[fault.surface]
     row: dict[str, Any] = {"surface": fault.surface, "kind": fault.kind, "start_s": _r(a),
                            "end_s": _r(b), "detectable": mode is not None,
-                           "reached": tl.end_s >= a}
+                           "reached": tl.end_s >= a, "ended_in_run": tl.end_s >= b}
     if not row["reached"]:
         return row
     hi = _edge(b + clear_grace_s)

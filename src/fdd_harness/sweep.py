@@ -252,11 +252,18 @@ def _executor_local(todo: list[dict], workers: int) -> Iterable[dict]:
     pending = list(todo)
     for attempt in range(POOL_RESTARTS + 1):
         lost: list[dict] = []
-        pool = ProcessPoolExecutor(max_workers=min(workers, len(pending)),
-                                   mp_context=get_context("spawn"),
-                                   initializer=_worker_init, initargs=(os.getpid(),))
+        # the workers start with Ctrl-C ignored (a terminal sends it to the whole process
+        # group, and a worker still importing would print a traceback): the parent stops
+        # them
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
         try:
+            pool = ProcessPoolExecutor(max_workers=min(workers, len(pending)),
+                                       mp_context=get_context("spawn"),
+                                       initializer=_worker_init, initargs=(os.getpid(),))
             futures = {pool.submit(run_one, r): r for r in pending}
+        finally:
+            signal.signal(signal.SIGINT, previous)
+        try:
             for fut in as_completed(futures):
                 try:
                     yield fut.result()
@@ -293,12 +300,15 @@ def _executor_dask(todo: list[dict], scheduler: str) -> Iterable[dict]:
     :class:`ScenarioError` within ``SCHEDULER_TIMEOUT_S``), then yields rows."""
     from distributed import Client
 
+    if not isinstance(scheduler, str) or "://" not in scheduler:
+        raise ScenarioError([f"--scheduler: {shown(scheduler)}: expected an address like "
+                             "tcp://127.0.0.1:8786"])
     try:
         client = Client(scheduler, timeout=f"{SCHEDULER_TIMEOUT_S}s")
-    except (OSError, TimeoutError, ValueError) as exc:
-        raise ScenarioError([f"--scheduler: {shown(scheduler)}: cannot reach a Dask scheduler "
-                             f"there within {SCHEDULER_TIMEOUT_S:g} s ({type(exc).__name__})"]
-                            ) from None
+    except Exception as exc:  # refused, unreachable, or something that is not Dask there
+        raise ScenarioError([f"--scheduler: {shown(scheduler)}: no Dask scheduler answered "
+                             f"there within {SCHEDULER_TIMEOUT_S:g} s ({type(exc).__name__}); "
+                             "expected a running `dask scheduler` at that address"]) from None
     return _dask_rows(client, todo)
 
 
@@ -367,47 +377,68 @@ def run_sweep(sweep_file: str | Path, out_dir: str | Path, *, workers: int | Non
         if header != cols:
             raise ScenarioError([f"{csv_path}: its columns are not this sweep's "
                                  f"({sweep_file}); use another --out"])
-    else:  # nothing finished (new, or a start that failed or was killed): start afresh
-        _clear_outputs(out)
-    source = None
-    todo = [r for r in runs if r["run"] not in done]
-    if todo and scheduler:
-        source = _executor_dask(todo, scheduler)  # connects now: a bad address is exit 2
     out.mkdir(parents=True, exist_ok=True)
-    write_marker(out, "sweep", runs_sha256=ident, sweep_file=str(sweep_file),
-                 runs=len(runs))
-    t0 = time.perf_counter()
-    saved = len(done)
+    lock = _lock(out)  # one sweep at a time in a folder
     try:
-        if todo:
-            if source is None:
-                source = _executor_local(todo, workers or os.cpu_count() or 1)
-            bar = _bar(len(todo))
-            with csv_path.open("a", newline="") as fh:
-                w = csv.DictWriter(fh, fieldnames=cols, extrasaction="ignore")
-                if fh.tell() == 0:
-                    w.writeheader()
-                for row in source:
-                    w.writerow(row)
-                    fh.flush()
-                    os.fsync(fh.fileno())
-                    saved += 1
-                    bar.update(1)
-                    if progress:
-                        progress(bar.n, len(todo))
-            bar.close()
-    except KeyboardInterrupt:
-        if source is not None:
-            source.close()
-        raise SweepInterrupted(saved, len(runs), csv_path) from None
-    _rewrite_sorted(csv_path, cols)
-    summary = summarise(spec, csv_path, wall_s=time.perf_counter() - t0,
-                        sweep_file=str(sweep_file), extra=_provenance(spec, sweep_file))
-    write_json(out / "summary.json", summary)
-    from fdd_harness.sweep_report import sweep_plots
+        if not done:  # nothing finished (new, or a start that failed or was killed): afresh
+            _clear_outputs(out)
+        source = None
+        todo = [r for r in runs if r["run"] not in done]
+        if todo and scheduler:
+            source = _executor_dask(todo, scheduler)  # connects now: a bad address is exit 2
+        out.mkdir(parents=True, exist_ok=True)
+        write_marker(out, "sweep", runs_sha256=ident, sweep_file=str(sweep_file),
+                     runs=len(runs))
+        t0 = time.perf_counter()
+        saved = len(done)
+        try:
+            if todo:
+                if source is None:
+                    source = _executor_local(todo, workers or os.cpu_count() or 1)
+                bar = _bar(len(todo))
+                with csv_path.open("a", newline="") as fh:
+                    w = csv.DictWriter(fh, fieldnames=cols, extrasaction="ignore")
+                    if fh.tell() == 0:
+                        w.writeheader()
+                    for row in source:
+                        w.writerow(row)
+                        fh.flush()
+                        os.fsync(fh.fileno())
+                        saved += 1
+                        bar.update(1)
+                        if progress:
+                            progress(bar.n, len(todo))
+                bar.close()
+        except KeyboardInterrupt:
+            if source is not None:
+                source.close()
+            raise SweepInterrupted(saved, len(runs), csv_path) from None
+        _rewrite_sorted(csv_path, cols)
+        summary = summarise(spec, csv_path, wall_s=time.perf_counter() - t0,
+                            sweep_file=str(sweep_file), extra=_provenance(spec, sweep_file))
+        write_json(out / "summary.json", summary)
+        from fdd_harness.sweep_report import sweep_plots
 
-    sweep_plots(out)
-    return summary
+        sweep_plots(out)
+        return summary
+
+    finally:
+        os.close(lock)
+
+
+def _lock(out: Path) -> int:
+    """An exclusive lock on the sweep folder (a descriptor: close it to release), or a
+    :class:`ScenarioError` when another sweep holds it."""
+    import fcntl
+
+    fd = os.open(out, os.O_RDONLY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        os.close(fd)
+        raise ScenarioError([f"--out: {out}: another fdd-harness sweep is writing there; "
+                             "wait for it, or use another folder"]) from None
+    return fd
 
 
 def _clear_outputs(out: Path) -> None:

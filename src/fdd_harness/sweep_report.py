@@ -12,6 +12,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
 
 from fdd_harness.report import save_figure  # noqa: E402
 from fdd_harness.scoring import MISSED, MODE_SURFACES, STANDING, SURFACE_MODE  # noqa: E402
@@ -26,6 +27,30 @@ def _title(summary: dict, what: str) -> str:
     note = f"; {failed} failed run(s) left out" if failed else ""
     return (f"{summary['sweep']} (preset {presets}, seed {summary['seed']}): {what}"
             f"\n{summary.get('ok', '?')} ok runs{note}")
+
+
+def check_sweep_files(out_dir: str | Path) -> None:
+    """Raise ValueError unless ``DIR`` holds a readable sweep output."""
+    out_dir = Path(out_dir)
+    summary = json.loads((out_dir / "summary.json").read_text())
+    if not isinstance(summary, dict) or "sweep" not in summary or "confusion" not in summary:
+        raise ValueError("summary.json is not a sweep summary")
+    df = read_runs(out_dir / "runs.csv")
+    for c in ("run", "status", "flown_s"):
+        if c not in df.columns:
+            raise ValueError(f"runs.csv lacks the column {c}")
+    if df.empty:
+        raise ValueError("runs.csv holds no runs")
+    if pd.to_numeric(df["run"], errors="coerce").isna().any():
+        raise ValueError("runs.csv: a run index is not a number")
+    for c in df.columns:
+        if c.endswith(("_delay_s", "_start_s", "flown_s", "capacity_db", "rms_deg")):
+            v = pd.to_numeric(df[c], errors="coerce")
+            if (v.isna() & df[c].notna()).any():
+                raise ValueError(f"runs.csv: column {c} holds something that is not a number")
+    if int(summary.get("runs", -1)) != len(df):
+        raise ValueError(f"summary.json counts {summary.get('runs')} runs, runs.csv holds "
+                         f"{len(df)}")
 
 
 def sweep_plots(out_dir: str | Path) -> list[Path]:
@@ -90,7 +115,7 @@ def sweep_plots(out_dir: str | Path) -> list[Path]:
         sorted(t for t in conf if t not in (*MODE_SURFACES, "rudder"))
     declared = sorted({c for v in conf.values() for c in v} - {MISSED, STANDING},
                       key=lambda c: (c.count("+"), c))
-    cols = declared + [c for c in (STANDING, MISSED) if any(c in v for v in conf.values())]
+    cols = declared + [STANDING, MISSED]  # always shown, zero or not
     m = np.array([[conf.get(t, {}).get(c, 0) for c in cols] for t in rows]).reshape(
         len(rows), len(cols))
     fig, ax = plt.subplots(figsize=(1.6 + 1.3 * max(len(cols), 1), 1.6 + 0.7 * max(len(rows), 1)))

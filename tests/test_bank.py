@@ -171,8 +171,12 @@ def test_model_inputs_air_data_actuator_and_adaptive_noise():
                      turbulence_q_velocity_per_mps=0.1)
     quiet = 0.02 * rng.standard_normal((1000, 3))
     assert np.all(turbulence_intensity(quiet, cfg, 0.01) == 0.0)
-    rough = 1.0 * rng.standard_normal((1000, 3))
-    assert np.median(turbulence_intensity(rough, cfg, 0.01)) > 1.0
+    # white sensor noise, even large, is thinned by the smoothing; a gusty (slow) wind is not
+    white = 0.5 * rng.standard_normal((1000, 3))
+    assert np.median(turbulence_intensity(white, cfg, 0.01)) < 0.05
+    t = np.arange(1000) * 0.01
+    gusty = np.stack([np.sin(2 * np.pi * 0.5 * t + ph) for ph in (0.0, 1.0, 2.0)], axis=1)
+    assert np.median(turbulence_intensity(gusty, cfg, 0.01)[300:]) > 0.7
     meas = np.zeros((3, 12))
     meas[:, 8] = 30.0
     ins = model_inputs(meas, np.zeros((3, 4)), cfg, 0.01)

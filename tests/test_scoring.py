@@ -155,7 +155,8 @@ def test_run_ended_before_onset():
     t = T[T <= 25.0]
     s = run(declared(("aileron", 20, 22), t=t), [AIL], t=t)
     assert s["faults"] == [{"surface": "aileron", "kind": "lock_in_place", "start_s": 30.0,
-                            "end_s": 40.0, "detectable": True, "reached": False}]
+                            "end_s": 40.0, "detectable": True, "reached": False,
+                            "ended_in_run": False}]
     assert s["flown_s"] == 15.0 and spans_of(s["false_alarms"]) == [("aileron", 20.0, 22.0)]
 
 

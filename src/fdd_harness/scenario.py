@@ -247,7 +247,7 @@ PRESETS: dict[str, dict[str, Any]] = {
     # chosen on the held-out tuning sweeps (environment_holdout, tuning_holdout): README
     "robust": {"use_alpha_term": True, "cross_feed": "command", "air_relative": True,
                "air_smooth_s": 0.1, "turbulence_q_velocity_per_mps": 0.15,
-               "turbulence_q_rate_per_m": 1.0, "turbulence_floor_mps": 0.15,
+               "turbulence_q_rate_per_m": 1.0, "turbulence_floor_mps": 0.05,
                "actuator_tau_s": 0.02},
 }
 DEFAULT_PRESET = "robust"

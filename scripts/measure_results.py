@@ -82,6 +82,22 @@ def scenarios() -> None:
                       flush=True)
 
 
+def _run_with_preset(name: str, preset: str) -> tuple[dict, list[dict]]:
+    """A shipped sweep with its base's preset replaced: its summary and scored runs."""
+    from fdd_harness.sweep_stats import read_runs, scored_runs
+
+    path = ROOT / "scenarios" / "sweeps" / f"{name}.yaml"
+    spec = yaml.safe_load(path.read_text())
+    base = yaml.safe_load((path.parent / spec["base"]).read_text())
+    with tempfile.TemporaryDirectory() as tmp:
+        (Path(tmp) / "base.yaml").write_text(yaml.safe_dump(_with_preset(base, preset)))
+        spec["base"] = "base.yaml"
+        f = Path(tmp) / f"{name}.yaml"
+        f.write_text(yaml.safe_dump(spec))
+        summary = run_sweep(f, Path(tmp) / "out")
+        return summary, scored_runs(read_runs(Path(tmp) / "out" / "runs.csv"))
+
+
 def _pct(x):
     return "-" if x is None else f"{100 * x:.0f} %"
 
@@ -98,15 +114,7 @@ def sweeps(as_json: bool, names=SWEEPS) -> None:
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name in names:
         for preset in PRESETS:
-            path = ROOT / "scenarios" / "sweeps" / f"{name}.yaml"
-            spec = yaml.safe_load(path.read_text())
-            base = yaml.safe_load((path.parent / spec["base"]).read_text())
-            with tempfile.TemporaryDirectory() as tmp:
-                (Path(tmp) / "base.yaml").write_text(yaml.safe_dump(_with_preset(base, preset)))
-                spec["base"] = "base.yaml"
-                f = Path(tmp) / f"{name}.yaml"
-                f.write_text(yaml.safe_dump(spec))
-                s = run_sweep(f, Path(tmp) / "out")
+            s, _ = _run_with_preset(name, preset)
             if as_json:
                 print(json.dumps({"preset": preset, **s}), flush=True)
             for surf, st in s["surfaces"].items():
@@ -161,7 +169,6 @@ def environment_tables(names=tuple(ENV_SWEEPS)) -> None:
     """The environment sweeps for both presets, each scored per condition (the rows of a
     condition scored by the scoring contract)."""
     from fdd_harness.scoring import score_sweep
-    from fdd_harness.sweep_stats import read_runs, scored_runs
 
     print()
     print("| sweep | condition | preset | faults | detection | misisolation | delay p50 / p95 "
@@ -171,16 +178,7 @@ def environment_tables(names=tuple(ENV_SWEEPS)) -> None:
     for name in names:
         key, label = ENV_SWEEPS[name]
         for preset in PRESETS:
-            path = ROOT / "scenarios" / "sweeps" / f"{name}.yaml"
-            spec = yaml.safe_load(path.read_text())
-            base = yaml.safe_load((path.parent / spec["base"]).read_text())
-            with tempfile.TemporaryDirectory() as tmp:
-                (Path(tmp) / "base.yaml").write_text(yaml.safe_dump(_with_preset(base, preset)))
-                spec["base"] = "base.yaml"
-                f = Path(tmp) / f"{name}.yaml"
-                f.write_text(yaml.safe_dump(spec))
-                run_sweep(f, Path(tmp) / "out")
-                runs = scored_runs(read_runs(Path(tmp) / "out" / "runs.csv"))
+            _, runs = _run_with_preset(name, preset)
             groups: dict[str, list] = {}
             for r in runs:
                 groups.setdefault(label(r[key]), []).append(r)

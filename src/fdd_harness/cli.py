@@ -33,26 +33,25 @@ def _print_errors(lines) -> None:
         print(line, file=sys.stderr)
 
 
-def _seed(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r}: expected an integer 0 to 2**63-1") from None
-    if not 0 <= v <= MAX_SEED:
-        raise argparse.ArgumentTypeError(f"{v}: expected an integer 0 to 2**63-1")
-    return v
+def _int_in(lo: int, hi: int, expected: str):
+    """An argparse type: an integer in [lo, hi], else the value and what is expected."""
+
+    def parse(text: str) -> int:
+        try:
+            v = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r}: expected {expected}") from None
+        if not lo <= v <= hi:
+            raise argparse.ArgumentTypeError(f"{v}: expected {expected}")
+        return v
+
+    return parse
 
 
 def _workers(text: str) -> int:
     from fdd_harness.sweep import MAX_WORKERS
 
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r}: expected 1 to {MAX_WORKERS}") from None
-    if not 1 <= v <= MAX_WORKERS:
-        raise argparse.ArgumentTypeError(f"{v}: expected 1 to {MAX_WORKERS} processes")
-    return v
+    return _int_in(1, MAX_WORKERS, f"1 to {MAX_WORKERS} processes")(text)
 
 
 def _positive(text: str) -> float:
@@ -279,7 +278,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("file", metavar="FILE")
     p.add_argument("--out", required=True, metavar="DIR",
                    help="a new or empty folder, or an earlier run's (replaced whole)")
-    p.add_argument("--seed", type=_seed, default=None, help="override the scenario's seed")
+    p.add_argument("--seed", type=_int_in(0, MAX_SEED, "an integer 0 to 2**63-1"),
+                   default=None, help="override the scenario's seed")
     p.add_argument("--no-plots", action="store_true")
     p.set_defaults(func=_cmd_run)
 

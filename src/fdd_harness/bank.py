@@ -202,16 +202,21 @@ def actuator_positions(cmd_rad: np.ndarray, tau_s: float, rate_limit_rad_s: floa
 
 
 def turbulence_intensity(wind: np.ndarray, cfg: BankConfig, dt_s: float) -> np.ndarray:
-    """Causal turbulence intensity (m/s) from the inferred wind (n, 3): the wind smoothed
-    over ``turbulence_smooth_s`` (sensor noise is white, turbulence is not: the smoothing
-    keeps the one and thins the other), then its std over the last ``turbulence_window_s``
-    (the three axes in quadrature), less ``turbulence_floor_mps``, never below 0."""
+    """Causal turbulence intensity (m/s) from the inferred wind (n, 3): the std over the
+    last ``turbulence_window_s`` of the wind smoothed over ``turbulence_smooth_s`` (three
+    axes in quadrature), with what white sensor noise leaves in it taken out (its variance
+    per sample is half the mean squared step-to-step change, the turbulence barely moving
+    in one sample; smoothing over m samples leaves 1/m of it), less
+    ``turbulence_floor_mps``, never below 0."""
     m = max(1, int(round(cfg.turbulence_smooth_s / dt_s)))
     w = max(2, int(round(cfg.turbulence_window_s / dt_s)))
     smooth = _causal_mean(wind, m)
     mean = _causal_mean(smooth, w)
-    var = np.clip(_causal_mean(smooth**2, w) - mean**2, 0.0, None)
-    return np.clip(np.sqrt(var.sum(axis=1)) - cfg.turbulence_floor_mps, 0.0, None)
+    var = np.clip(_causal_mean(smooth**2, w) - mean**2, 0.0, None).sum(axis=1)
+    step = np.vstack([np.zeros((1, 3)), np.diff(wind, axis=0)])
+    noise_var = 0.5 * _causal_mean(step**2, w).sum(axis=1)
+    turb = np.sqrt(np.clip(var - noise_var / m, 0.0, None))
+    return np.clip(turb - cfg.turbulence_floor_mps, 0.0, None)
 
 
 def _causal_mean(x: np.ndarray, w: int) -> np.ndarray:

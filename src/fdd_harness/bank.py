@@ -16,7 +16,7 @@ import numpy as np
 
 from fdd_harness import classifier as clf
 from fdd_harness import ukf
-from fdd_harness.bank_kernel import NMAX, bank_chunk, bank_start, bank_weights
+from fdd_harness.bank_kernel import NMAX, actuator_lag, bank_chunk, bank_start, bank_weights
 from fdd_harness.model import N_STATES, step_into
 
 M = N_STATES
@@ -190,14 +190,9 @@ def actuator_positions(cmd_rad: np.ndarray, tau_s: float, rate_limit_rad_s: floa
                        dt_s: float) -> np.ndarray:
     """Surface positions from commands (n, k) through a first-order lag of ``tau_s`` (exact
     discretisation) and a rate limit, starting at the first command (trimmed flight)."""
-    gain = 1.0 - math.exp(-dt_s / tau_s)
-    step = rate_limit_rad_s * dt_s
-    out = np.empty_like(cmd_rad)
-    pos = cmd_rad[0].astype(float).copy()
-    out[0] = pos
-    for k in range(1, len(cmd_rad)):
-        pos = pos + np.clip(gain * (cmd_rad[k] - pos), -step, step)
-        out[k] = pos
+    c = np.ascontiguousarray(cmd_rad, dtype=np.float64)
+    out = np.empty_like(c)
+    actuator_lag(c, 1.0 - math.exp(-dt_s / tau_s), rate_limit_rad_s * dt_s, out)
     return out
 
 

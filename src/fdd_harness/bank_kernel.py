@@ -226,6 +226,24 @@ def _floor_normalise(p, floor):
 
 
 @numba.njit(cache=True)
+def actuator_lag(cmd, gain, step, out):
+    """Surface positions (n, k) from commands through a first-order lag (``gain`` = 1 -
+    exp(-dt / tau)) and a rate limit of ``step`` per sample, from the first command."""
+    n, k = cmd.shape
+    for j in range(k):
+        pos = cmd[0, j]
+        out[0, j] = pos
+        for i in range(1, n):
+            d = gain * (cmd[i, j] - pos)
+            if d > step:
+                d = step
+            elif d < -step:
+                d = -step
+            pos = pos + d
+            out[i, j] = pos
+
+
+@numba.njit(cache=True)
 def bank_weights(sp_alpha, sp_beta, sp_kappa):
     """Van der Merwe sigma-point weights per filter: (wm0, wc0, wi, sqrt(n + lambda))."""
     dims = np.array([M, NMAX, NMAX])

@@ -48,7 +48,7 @@ def one(plant: Plant, scn) -> dict[str, float]:
     bank = run_bank(rec.meas, rec.cmd, default_params(), scn.dt_s, bank_config(scn))
     t["bank"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    score(scn, rec, bank)
+    score(scn, rec, bank, scn.fault_list())
     t["score"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     frame = timeseries(rec, bank, scn.fault_list())

@@ -177,7 +177,7 @@ def model_inputs(meas: np.ndarray, cmd: np.ndarray, cfg: BankConfig,
                                   meas[:, MX["alpha_rad"]], meas[:, MX["beta_rad"]])
         prev = np.vstack([wind[:1], wind[:-1]])  # what is known when step k is predicted
         if cfg.air_relative:  # smoothed: sensor noise is white, the wind is not
-            out[:, 4:7] = _causal_mean(prev, max(1, int(round(cfg.air_smooth_s / dt_s))))
+            out[:, 4:7] = clf.moving_average(prev, max(1, int(round(cfg.air_smooth_s / dt_s))))
         if adaptive:
             sigma = turbulence_intensity(prev, cfg, dt_s)
             for col, q, gain in ((7, cfg.q_velocity_mps, cfg.turbulence_q_velocity_per_mps),
@@ -205,21 +205,13 @@ def turbulence_intensity(wind: np.ndarray, cfg: BankConfig, dt_s: float) -> np.n
     ``turbulence_floor_mps``, never below 0."""
     m = max(1, int(round(cfg.turbulence_smooth_s / dt_s)))
     w = max(2, int(round(cfg.turbulence_window_s / dt_s)))
-    smooth = _causal_mean(wind, m)
-    mean = _causal_mean(smooth, w)
-    var = np.clip(_causal_mean(smooth**2, w) - mean**2, 0.0, None).sum(axis=1)
+    smooth = clf.moving_average(wind, m)
+    mean = clf.moving_average(smooth, w)
+    var = np.clip(clf.moving_average(smooth**2, w) - mean**2, 0.0, None).sum(axis=1)
     step = np.vstack([np.zeros((1, 3)), np.diff(wind, axis=0)])
-    noise_var = 0.5 * _causal_mean(step**2, w).sum(axis=1)
+    noise_var = 0.5 * clf.moving_average(step**2, w).sum(axis=1)
     turb = np.sqrt(np.clip(var - noise_var / m, 0.0, None))
     return np.clip(turb - cfg.turbulence_floor_mps, 0.0, None)
-
-
-def _causal_mean(x: np.ndarray, w: int) -> np.ndarray:
-    """Mean over the last ``w`` rows (fewer at the start)."""
-    c = np.cumsum(np.vstack([np.zeros((1, x.shape[1])), x]), axis=0)
-    k = np.arange(1, len(x) + 1)
-    lo = np.maximum(0, k - w)
-    return (c[k] - c[lo]) / (k - lo)[:, None]
 
 
 def _check(meas: np.ndarray, cmd: np.ndarray) -> None:

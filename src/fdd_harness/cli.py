@@ -100,11 +100,12 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _expect_kind(path, kind: str) -> None:
-    """A scenario file given to ``sweep``, or a sweep file to ``run``, is named as such."""
+def _expect_kind(path, kind: str, data=None) -> None:
+    """A scenario file given to ``sweep``, or a sweep file to ``run``, is named as such
+    (``data``: the file's YAML, if already read)."""
     from fdd_harness.scenario import ScenarioError, read_yaml
 
-    is_sweep = _is_sweep_file(read_yaml(path))
+    is_sweep = _is_sweep_file(read_yaml(path) if data is None else data)
     if kind == "scenario" and is_sweep:
         raise ScenarioError([f"{path}: is a sweep file (base, runs, vary); run it with "
                              "fdd-harness sweep"])
@@ -133,11 +134,12 @@ def _cmd_run(args: argparse.Namespace) -> int:
         write_columns,
         write_json,
     )
-    from fdd_harness.scenario import ScenarioError, load_scenario
+    from fdd_harness.scenario import ScenarioError, read_yaml, validate_mapping
 
     try:
-        _expect_kind(args.file, "scenario")
-        scn = load_scenario(args.file)
+        data = read_yaml(args.file)  # read once: its kind, then the scenario
+        _expect_kind(args.file, "scenario", data)
+        scn = validate_mapping(data, str(args.file))
         out = check_out_dir(args.out, "run")  # before any work: a bad --out is exit 2 now
     except (ScenarioError, OutputError) as exc:
         raise UsageError(exc.errors) from None

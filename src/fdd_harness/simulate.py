@@ -90,6 +90,7 @@ def run_scenario(scn: Scenario, *, seed: int | None = None, plant: Plant | None 
     targets = Targets(airspeed_mps=tg.airspeed_mps or scn.initial.airspeed_mps,
                       altitude_m=tg.altitude_m or scn.initial.altitude_m,
                       roll_rad=math.radians(tg.roll_deg))
+    faults = scn.fault_list()
     try:
         air = scn.air()
         if (plant is None or plant.aircraft != scn.aircraft or plant.dt_s != scn.dt_s
@@ -97,7 +98,7 @@ def run_scenario(scn: Scenario, *, seed: int | None = None, plant: Plant | None 
             plant = Plant(scn.aircraft, scn.dt_s)
         rec = fly(plant, airspeed_mps=scn.initial.airspeed_mps,
                   altitude_m=scn.initial.altitude_m, duration_s=scn.duration_s,
-                  targets=targets, gains=scn.gains(), faults=scn.fault_list(), noise=noise,
+                  targets=targets, gains=scn.gains(), faults=faults, noise=noise,
                   seed_sequence=np.random.SeedSequence(seed), air=air,
                   schedule=scn.target_changes())
     except PlantError as exc:
@@ -110,11 +111,11 @@ def run_scenario(scn: Scenario, *, seed: int | None = None, plant: Plant | None 
     elif bank.failed_at:
         status = "failed"
         reason = f"estimator: non-finite covariance at t = {rec.t_s[bank.failed_at]:.2f} s"
-    frame = timeseries(rec, bank, scn.fault_list())
+    frame = timeseries(rec, bank, faults)
     summary = {**base, "status": status}
     if reason:
         summary["reason"] = reason
-    summary.update(score(scn, rec, bank))
+    summary.update(score(scn, rec, bank, faults))
     wall = time.perf_counter() - t_wall
     flown = float(rec.t_s[-1])
     summary["flown_total_s"] = round(flown, 6)
@@ -132,11 +133,12 @@ def declared_modes(bank: BankResult) -> np.ndarray:
     return np.array(MODES, dtype=object)[bank.declared]
 
 
-def score(scn: Scenario, rec: FlightRecord, bank: BankResult) -> dict:
-    """The scoring contract's per-run fields (:func:`fdd_harness.scoring.score_run`)."""
+def score(scn: Scenario, rec: FlightRecord, bank: BankResult, faults) -> dict:
+    """The scoring contract's per-run fields (:func:`fdd_harness.scoring.score_run`) of the
+    scenario's ``faults`` (its :meth:`Scenario.fault_list`)."""
     est = {"aileron": (bank.aileron_est_rad, rec.truth[:, TX["aileron_eff_rad"]]),
            "elevator": (bank.elevator_est_rad, rec.truth[:, TX["elevator_eff_rad"]])}
-    return score_run(rec.t_s, declared_modes(bank), scn.fault_list(),
+    return score_run(rec.t_s, declared_modes(bank), faults,
                      skip_initial_s=scn.report.skip_initial_s,
                      clear_grace_s=scn.report.clear_grace_s, estimates=est)
 

@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from pydantic import Field, ValidationError, model_validator
+from pydantic import Field, ValidationError, field_validator, model_validator
 
 from fdd_harness.scenario import (
     ScenarioError,
@@ -67,11 +67,18 @@ class Dist(StrictModel):
 
 class SweepSpec(StrictModel):
     name: str = Field(pattern=r"^[A-Za-z0-9_-]+$")
-    base: str = Field(pattern=r"(?i)\.ya?ml$")
+    base: str
     runs: int = Field(gt=0, le=MAX_RUNS)
     seed: int = Field(0, ge=0, le=2**63 - 1)
     vary: dict[str, Dist] = Field({}, max_length=100)
     capacity_threshold_db: float = -13.97
+
+    @field_validator("base")
+    @classmethod
+    def _yaml_file(cls, v: str) -> str:
+        if not v.lower().endswith((".yaml", ".yml")):
+            raise ValueError("expected a .yaml scenario file")
+        return v
 
 
 def _set_path(data: dict, path: str, value: Any) -> None:
@@ -104,10 +111,7 @@ def load_sweep(path: str | Path) -> tuple[SweepSpec, list[dict]]:
     try:
         spec = SweepSpec.model_validate(raw)
     except ValidationError as exc:
-        errors = format_errors(str(path), exc)
-        raise ScenarioError([e.replace("String should match pattern '(?i)\\.ya?ml$'",
-                                       "expected a .yaml scenario file") for e in errors]
-                            ) from None
+        raise ScenarioError(format_errors(str(path), exc)) from None
     base_path = (path.parent / spec.base).resolve()
     if not base_path.is_file():
         raise ScenarioError([f"{path}: base: {shown(spec.base)}: no such scenario file "

@@ -42,9 +42,7 @@ def read_runs(csv_path: Path) -> pd.DataFrame:
 
 def scored_runs(df: pd.DataFrame) -> list[dict[str, Any]]:
     """The rows of runs.csv as the scored runs :func:`score_sweep` takes."""
-    n_faults = 0
-    while f"f{n_faults}_surface" in df.columns:
-        n_faults += 1
+    n_faults = len(_fault_prefixes(df))
     out = []
     for rec in df.to_dict("records"):
         r = {k: _value(v) for k, v in rec.items()}
@@ -82,8 +80,9 @@ def tolerable_noise(df: pd.DataFrame, surface: str, threshold_db: float) -> dict
         return None
     xs, caps = [], []
     ok = df[df["status"] == "ok"].sort_values(list(cols.values())[0], kind="stable")
+    prefixes = _fault_prefixes(df)
     for _, r in ok.iterrows():
-        vals = [r[f"{c}capacity_db"] for c in _fault_prefixes(df)
+        vals = [r[f"{c}capacity_db"] for c in prefixes
                 if SURFACE_MODE.get(str(r[f"{c}surface"])) == surface]
         vals = [float(v) for v in vals if v is not None and np.isfinite(float(v))]
         if vals:

@@ -13,8 +13,7 @@ import time
 import numpy as np
 from filterpy.kalman import MerweScaledSigmaPoints, UnscentedKalmanFilter
 
-from fdd_harness.bank import BankConfig, hypothesis_step, initial_states, run_bank
-from fdd_harness.bank_kernel import NMAX
+from fdd_harness.detectors.mmae import BankConfig, hypothesis_step, initial_states, run_bank
 from fdd_harness.faults import Fault
 from fdd_harness.flight import fly
 from fdd_harness.model import N_STATES as M
@@ -28,9 +27,9 @@ def filterpy_bank(meas, cmd, params, dt, cfg, n_steps):
     Q, P0, R = cfg.Q(), cfg.P0(), cfg.R()
     x0 = initial_states(meas, cmd)
     filters = []
-    for kind, dim in ((0, M), (1, NMAX), (2, NMAX)):
+    for kind, dim in ((0, M), (1, M + 1), (2, M + 1)):
         def fx(s, dt, c, other, kind=kind):
-            return hypothesis_step(s, kind, c, other, params, dt)
+            return hypothesis_step(s, kind, c, other, other, params, dt)
 
         kf = UnscentedKalmanFilter(dim, M, dt, hx=lambda s: s[:M], fx=fx,
                                    points=MerweScaledSigmaPoints(dim, cfg.sigma_alpha,

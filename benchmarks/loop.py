@@ -20,14 +20,14 @@ from pathlib import Path
 import numpy as np
 
 from fdd_harness.autopilot import Targets
-from fdd_harness.bank import run_bank
 from fdd_harness.flight import fly
 from fdd_harness.model import default_params
 from fdd_harness.plant import Plant
 from fdd_harness.record import write_columns
 from fdd_harness.scenario import load_scenario
 from fdd_harness.sensors import NoiseStd
-from fdd_harness.simulate import bank_config, score, timeseries
+from fdd_harness.detectors import Record, run_detector
+from fdd_harness.simulate import detector_configs, score, timeseries
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -45,7 +45,9 @@ def one(plant: Plant, scn) -> dict[str, float]:
     t["fly"] = time.perf_counter() - t0  # the trim included
     assert rec.status == "ok", rec.status
     t0 = time.perf_counter()
-    bank = run_bank(rec.meas, rec.cmd, default_params(), scn.dt_s, bank_config(scn))
+    name, method, cfg = detector_configs(scn)[0]
+    bank = run_detector(method, Record(rec.t_s, rec.meas, rec.cmd, scn.dt_s), cfg,
+                        default_params())
     t["bank"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     score(scn, rec, bank, scn.fault_list())

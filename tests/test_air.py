@@ -146,9 +146,14 @@ def test_bad_environment_and_schedule_values(tmp_path, case):
 def test_the_air_never_reaches_the_estimator():
     """The bank's inputs are the measurements and the commands only: its module does not
     import the plant or the air."""
-    import fdd_harness.bank as bank
-    import fdd_harness.bank_kernel as kernel
+    import importlib
+    import pkgutil
 
-    for mod in (bank, kernel):
+    import fdd_harness.detectors as detectors
+
+    mods = [importlib.import_module(f"fdd_harness.detectors.{m.name}")
+            for m in pkgutil.iter_modules(detectors.__path__)]
+    assert len(mods) >= 5
+    for mod in (detectors, *mods):
         src = open(mod.__file__).read()
         assert "fdd_harness.plant" not in src and "fdd_harness.air" not in src

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from fdd_harness.bank import BankConfig, run_bank, run_reference
+from fdd_harness.detectors.mmae import BankConfig, run_bank, run_reference
 from fdd_harness.faults import Fault
 from fdd_harness.flight import fly
 from fdd_harness.model import ModelParams, f
@@ -148,7 +148,11 @@ def test_wild_data_gives_no_silent_nan():
 
 
 def test_model_inputs_air_data_actuator_and_adaptive_noise():
-    from fdd_harness.bank import actuator_positions, model_inputs, turbulence_intensity
+    from fdd_harness.detectors.inputs import (
+        actuator_positions,
+        model_inputs,
+        turbulence_intensity,
+    )
     from fdd_harness.model import wind_from_air_data
 
     # the wind inferred from air data: ground velocity minus the air-relative velocity

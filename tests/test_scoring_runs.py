@@ -10,7 +10,7 @@ import yaml
 
 from fdd_harness.plant import Plant
 from fdd_harness.scenario import ScenarioError, config_sha256, validate_mapping
-from fdd_harness.simulate import bank_config, run_scenario
+from fdd_harness.simulate import detector_configs, run_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -60,10 +60,10 @@ def test_assumed_noise_sets_r_and_leaves_the_sensors():
             "sensors": {"noise_std": {"velocity_mps": 0.5, "angle_deg": 0.4, "rate_dps": 0.3}}}
     told = validate_mapping({**base, "fdd": {"assumed_noise_std": {
         "velocity_mps": 0.02, "angle_deg": 0.02, "rate_dps": 0.02}}}, "t")
-    assert np.allclose(np.sqrt(np.diag(bank_config(told).R()))[:3], 0.02)
+    assert np.allclose(np.sqrt(np.diag(detector_configs(told)[0][2].R()))[:3], 0.02)
     assert told.sensors.noise_std.velocity_mps == 0.5
     default = validate_mapping(base, "t")
-    assert np.allclose(np.sqrt(np.diag(bank_config(default).R()))[:3], 0.5)
+    assert np.allclose(np.sqrt(np.diag(detector_configs(default)[0][2].R()))[:3], 0.5)
     with pytest.raises(ScenarioError, match="assumed_noise_std.angle_deg"):
         validate_mapping({**base, "fdd": {"assumed_noise_std": {
             "velocity_mps": 0.02, "angle_deg": 0, "rate_dps": 0.02}}}, "t")

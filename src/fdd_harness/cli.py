@@ -118,10 +118,10 @@ def _compile_note() -> None:
     """Say so when the filter kernels will be compiled (first run only)."""
     from pathlib import Path
 
-    from fdd_harness import bank_kernel
+    from fdd_harness.detectors import kernels
 
-    cache = Path(bank_kernel.__file__).parent / "__pycache__"
-    if not any(cache.glob("bank_kernel.*.nbi")):
+    cache = Path(kernels.__file__).parent / "__pycache__"
+    if not any(cache.glob("mmae.*.nbi")):
         print("compiling the filter kernels (first run only, about 15 s) ...", file=sys.stderr,
               flush=True)
 

@@ -24,7 +24,9 @@ from pydantic import (
 
 from fdd_harness.air import SEVERITY, Air, Gust, Turbulence
 from fdd_harness.autopilot import PID, AutopilotGains
-from fdd_harness.bank import BankConfig
+from fdd_harness.detectors import METHOD_FIELDS, METHODS, PRIMARY_NAME
+from fdd_harness.detectors.base import THREE_MODES, canonical_modes
+from fdd_harness.detectors.mmae import BankConfig
 from fdd_harness.faults import KINDS, SURFACE_SIDES, Fault
 from fdd_harness.flight import TargetChange
 from fdd_harness.paths import aircraft_problems, known_aircraft
@@ -263,9 +265,25 @@ class AssumedNoiseCfg(_Strict):
 
 class FddCfg(_Strict):
     """The bank's settings. ``preset`` fills ``use_alpha_term`` and ``cross_feed``; fields
-    given beside it override it. Other defaults are :class:`fdd_harness.bank.BankConfig`'s."""
+    given beside it override it. Other defaults are :class:`fdd_harness.detectors.mmae.BankConfig`'s."""
 
     preset: Literal["paper", "robust"] = DEFAULT_PRESET
+    #: the detector's name in ``summary.json``'s ``detectors`` and the CSV (the primary's
+    #: default: ``primary``)
+    name: str | None = Field(None, pattern=r"^[A-Za-z0-9_]+$", max_length=40)
+    #: the method (docs/detectors.md): the paper's bank by default
+    method: Literal[METHODS] = "mmae_ukf"  # type: ignore[valid-type]
+    #: the hypotheses: the three single modes, optionally ``aileron+elevator`` (a fourth
+    #: filter with both surfaces as states)
+    modes: list[str] = Field(list(THREE_MODES), min_length=3, max_length=4)
+    #: imm: probability per step of switching from a mode to each other one
+    switch_probability: float | None = Field(None, gt=0, lt=0.5)
+    #: residual_chi2: false-alarm probability per sample of the windowed test, window
+    chi2_false_alarm_probability: float | None = Field(None, gt=0, lt=0.5)
+    chi2_window_samples: int | None = Field(None, ge=1, le=MAX_WINDOW_SAMPLES)
+    #: surface_estimate: the k-sigma test and the smallest offset that counts
+    surface_k_sigma: float | None = Field(None, gt=0, le=100)
+    surface_min_offset_deg: float | None = Field(None, ge=0, le=30)
     maf_window: int = Field(_BANK.maf_window, ge=1, le=MAX_WINDOW_SAMPLES)
     ratio_threshold: float = Field(_BANK.ratio_threshold, gt=1, le=1e12)
     confirm_probability: float = Field(_BANK.confirm_probability, gt=0, lt=1)
@@ -304,6 +322,46 @@ class FddCfg(_Strict):
             return data  # the field validator names the bad preset
         return {**PRESETS[preset], **data}
 
+    @field_validator("modes")
+    @classmethod
+    def _modes(cls, v: list[str]) -> list[str]:
+        return list(canonical_modes(v))
+
+    @model_validator(mode="after")
+    def _method_fields(self) -> FddCfg:
+        for key, methods in METHOD_FIELDS.items():
+            if getattr(self, key) is not None and self.method not in methods:
+                raise ValueError(f"{key} applies to method {' or '.join(methods)}, not "
+                                 f"{self.method}")
+        if self.probability_floor * len(self.modes) >= 1:
+            raise ValueError(f"probability_floor {self.probability_floor} with "
+                             f"{len(self.modes)} modes: expected below 1/{len(self.modes)}")
+        if self.method == "imm" and (self.switch_probability or _BANK.switch_probability) * (
+                len(self.modes) - 1) >= 1:
+            raise ValueError(f"switch_probability {self.switch_probability} with "
+                             f"{len(self.modes)} modes: expected below "
+                             f"1/{len(self.modes) - 1}")
+        return self
+
+    @property
+    def detector_name(self) -> str:
+        return self.name or PRIMARY_NAME
+
+
+class CompareCfg(_Strict):
+    """A detector run beside the primary over the same flight: its own ``fdd`` section
+    (defaults and presets as for the scenario's ``fdd``; nothing is inherited from it)."""
+
+    name: str = Field(pattern=r"^[A-Za-z0-9_]+$", max_length=40)
+    fdd: FddCfg = FddCfg.model_validate({})
+
+    @model_validator(mode="after")
+    def _no_inner_name(self) -> CompareCfg:
+        if self.fdd.name is not None and self.fdd.name != self.name:
+            raise ValueError(f"fdd.name {self.fdd.name!r} differs from name {self.name!r}: "
+                             "give the name once, beside fdd")
+        return self
+
 
 class ReportCfg(_Strict):
     skip_initial_s: float = Field(10.0, ge=0, le=MAX_DURATION_S)
@@ -323,9 +381,11 @@ class Scenario(_Strict):
     environment: EnvironmentCfg = EnvironmentCfg()
     faults: list[FaultCfg] = []
     fdd: FddCfg = FddCfg.model_validate({})
+    #: more detectors over the same flight, scored the same way (the primary is ``fdd``)
+    compare: list[CompareCfg] = Field([], max_length=16)
     report: ReportCfg = ReportCfg()
 
-    @field_validator("faults", mode="before")
+    @field_validator("faults", "compare", mode="before")
     @classmethod
     def _empty_faults(cls, v: Any) -> Any:
         return [] if v is None else v  # "faults:" with nothing under it
@@ -370,6 +430,11 @@ class Scenario(_Strict):
             if g.start_s >= self.duration_s:
                 raise ValueError(f"environment.gusts.{i}: start_s {g.start_s} is not inside "
                                  f"the run [0, {self.duration_s}) s")
+        names = [self.fdd.detector_name] + [c.name for c in self.compare]
+        for i, c in enumerate(self.compare):
+            if c.name in names[:i + 1]:
+                raise ValueError(f"compare.{i}.name {c.name!r} is already a detector's name "
+                                 f"(names so far: {names[:i + 1]}); expected a new one")
         if self.report.skip_initial_s >= self.duration_s:
             raise ValueError(f"report.skip_initial_s {self.report.skip_initial_s} leaves "
                              f"nothing of the {self.duration_s} s run to score")
@@ -424,11 +489,23 @@ class Scenario(_Strict):
             "yaw_damper_rad_per_rad_s": g.yaw_damper_rad_per_rad_s,
             "pitch_cmd_limit_rad": g.pitch_cmd_limit_rad,
             "altitude_filter_tau_s": g.altitude_filter_tau_s}
-        if data["fdd"]["assumed_noise_std"] is None:
-            n = data["sensors"]["noise_std"]
-            data["fdd"]["assumed_noise_std"] = {k: n[k] for k in ("velocity_mps", "angle_deg",
-                                                                  "rate_dps")}
+        n = data["sensors"]["noise_std"]
+        data["fdd"]["name"] = self.fdd.detector_name
+        for fdd in [data["fdd"]] + [c["fdd"] for c in data["compare"]]:
+            if fdd["assumed_noise_std"] is None:
+                fdd["assumed_noise_std"] = {k: n[k] for k in ("velocity_mps", "angle_deg",
+                                                              "rate_dps")}
+            for key, methods in METHOD_FIELDS.items():
+                if fdd["method"] in methods and fdd[key] is None:
+                    fdd[key] = getattr(_BANK, key)
+        for c in data["compare"]:
+            c["fdd"]["name"] = c["name"]
         return data
+
+    def detectors(self) -> list[FddCfg]:
+        """The primary detector's settings, then every compared one's, named."""
+        out = [self.fdd.model_copy(update={"name": self.fdd.detector_name})]
+        return out + [c.fdd.model_copy(update={"name": c.name}) for c in self.compare]
 
 
 def shown(value: Any) -> str:

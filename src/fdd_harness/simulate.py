@@ -15,8 +15,7 @@ import numpy as np
 
 from fdd_harness import __version__
 from fdd_harness.autopilot import Targets
-from fdd_harness.bank import FILTER_NAMES, BankConfig, BankResult, run_bank
-from fdd_harness.classifier import MODES
+from fdd_harness.detectors import DetectorResult, Record, config_from, run_detector
 from fdd_harness.flight import FlightRecord, fly
 from fdd_harness.model import STATE_NAMES, default_params
 from fdd_harness.plant import TX, Plant, PlantError, jsbsim_version
@@ -46,28 +45,10 @@ def versions() -> dict[str, str]:
     return out
 
 
-def bank_config(scn: Scenario) -> BankConfig:
-    """The bank's settings from a scenario: R from ``fdd.assumed_noise_std`` when given, else
-    from the sensors' noise."""
-    f = scn.fdd
-    n = f.assumed_noise_std or scn.sensors.noise_std
-    return BankConfig(r_velocity_mps=n.velocity_mps, r_angle_deg=n.angle_deg,
-                      r_rate_dps=n.rate_dps, q_velocity_mps=f.q_velocity_mps,
-                      q_rate_rad_s=f.q_rate_rad_s, q_angle_rad=f.q_angle_rad,
-                      q_surface_rad=f.q_surface_rad, use_alpha_term=f.use_alpha_term,
-                      probability_floor=f.probability_floor, maf_window=f.maf_window,
-                      ratio_threshold=f.ratio_threshold,
-                      confirm_probability=f.confirm_probability,
-                      confirm_samples=f.confirm_samples,
-                      cross_feed_estimates=f.cross_feed == "estimate",
-                      air_relative=f.air_relative, air_smooth_s=f.air_smooth_s,
-                      turbulence_q_velocity_per_mps=f.turbulence_q_velocity_per_mps,
-                      turbulence_q_rate_per_m=f.turbulence_q_rate_per_m,
-                      turbulence_window_s=f.turbulence_window_s,
-                      turbulence_smooth_s=f.turbulence_smooth_s,
-                      turbulence_floor_mps=f.turbulence_floor_mps,
-                      actuator_tau_s=f.actuator_tau_s,
-                      actuator_rate_limit_rad_s=f.actuator_rate_limit_rad_s)
+def detector_configs(scn: Scenario):
+    """Each detector's (name, method, settings): the primary (``fdd``), then ``compare``."""
+    return [(f.detector_name, f.method, config_from(f, scn.sensors.noise_std))
+            for f in scn.detectors()]
 
 
 def run_scenario(scn: Scenario, *, seed: int | None = None, plant: Plant | None = None,
@@ -76,14 +57,14 @@ def run_scenario(scn: Scenario, *, seed: int | None = None, plant: Plant | None 
     seed = scn.seed if seed is None else int(seed)
     t_wall = time.perf_counter()
     config = scn.effective(seed)
-    cfg = bank_config(scn)
+    dets = detector_configs(scn)
     base = {"scenario": scn.name, "scenario_file": scenario_file,
             "scenario_sha256": file_sha256(scenario_file) if scenario_file else None,
             "status": "ok", "seed": seed, "preset": scn.fdd.preset,
             "duration_s": scn.duration_s, "dt_s": scn.dt_s, "aircraft": scn.aircraft,
             "versions": versions(), "config": config,
             "config_sha256": config_sha256(config),
-            "estimator_settings": dataclasses.asdict(cfg)}
+            "estimator_settings": dataclasses.asdict(dets[0][2])}
     n = scn.sensors.noise_std
     noise = NoiseStd(n.velocity_mps, n.angle_deg, n.rate_dps, n.airspeed_mps, n.altitude_m)
     tg = scn.autopilot.targets
@@ -104,43 +85,59 @@ def run_scenario(scn: Scenario, *, seed: int | None = None, plant: Plant | None 
     except PlantError as exc:
         return Outcome({**base, "status": "failed", "reason": str(exc),
                         "wall_s": round(time.perf_counter() - t_wall, 3)}, None)
-    bank = run_bank(rec.meas, rec.cmd, default_params(), scn.dt_s, cfg)
+    record = Record(rec.t_s, rec.meas, rec.cmd, scn.dt_s)
+    params = default_params()
+    results = {name: run_detector(method, record, cfg, params) for name, method, cfg in dets}
+    primary = results[dets[0][0]]
     status, reason = "ok", None
     if rec.status != "ok":
         status, reason = "failed", f"plant: {rec.status}"
-    elif bank.failed_at:
+    elif primary.failed_at:
         status = "failed"
-        reason = f"estimator: non-finite covariance at t = {rec.t_s[bank.failed_at]:.2f} s"
-    frame = timeseries(rec, bank, faults)
+        reason = (f"estimator: non-finite covariance at t = {rec.t_s[primary.failed_at]:.2f}"
+                  " s")
+    frame = timeseries(rec, primary, faults, results)
     summary = {**base, "status": status}
     if reason:
         summary["reason"] = reason
-    summary.update(score(scn, rec, bank, faults))
+    summary.update(score(scn, rec, primary, faults))
+    summary["detectors"] = {name: detector_summary(scn, rec, results[name], faults)
+                            for name, _, _ in dets}
     wall = time.perf_counter() - t_wall
     flown = float(rec.t_s[-1])
     summary["flown_total_s"] = round(flown, 6)
     summary.update({
         "trim": rec.trim.as_dict(),
-        "filter_repairs": dict(zip(FILTER_NAMES, bank.repair_counts, strict=True)),
+        "filter_repairs": primary.repairs,
         "wall_s": round(wall, 3),
         "realtime_factor": round(flown / wall, 1) if wall > 0 else None,
     })
     return Outcome(summary, frame)
 
 
-def declared_modes(bank: BankResult) -> np.ndarray:
-    """The bank's declared mode per sample, as mode names."""
-    return np.array(MODES, dtype=object)[bank.declared]
-
-
-def score(scn: Scenario, rec: FlightRecord, bank: BankResult, faults) -> dict:
-    """The scoring contract's per-run fields (:func:`fdd_harness.scoring.score_run`) of the
-    scenario's ``faults`` (its :meth:`Scenario.fault_list`)."""
-    est = {"aileron": (bank.aileron_est_rad, rec.truth[:, TX["aileron_eff_rad"]]),
-           "elevator": (bank.elevator_est_rad, rec.truth[:, TX["elevator_eff_rad"]])}
-    return score_run(rec.t_s, declared_modes(bank), faults,
+def score(scn: Scenario, rec: FlightRecord, det: DetectorResult, faults) -> dict:
+    """The scoring contract's per-run fields (:func:`fdd_harness.scoring.score_run`) of one
+    detector against the scenario's ``faults`` (its :meth:`Scenario.fault_list`)."""
+    truth = {"aileron": rec.truth[:, TX["aileron_eff_rad"]],
+             "elevator": rec.truth[:, TX["elevator_eff_rad"]]}
+    est = {s: (det.surfaces[s], truth[s]) for s in truth if s in det.surfaces}
+    return score_run(rec.t_s, det.declared_modes, faults,
                      skip_initial_s=scn.report.skip_initial_s,
                      clear_grace_s=scn.report.clear_grace_s, estimates=est)
+
+
+def detector_summary(scn: Scenario, rec: FlightRecord, det: DetectorResult, faults) -> dict:
+    """One detector's entry in ``summary.json``'s ``detectors``: method, modes, status,
+    cost, effective settings and its scores."""
+    status = "ok" if not det.failed_at else "failed"
+    out = {"method": det.method, "modes": list(det.modes), "status": status}
+    if det.failed_at:
+        out["reason"] = (f"non-finite covariance at t = {rec.t_s[det.failed_at]:.2f} s")
+    out.update(det.cost())
+    out["filter_repairs"] = det.repairs
+    out.update(score(scn, rec, det, faults))
+    out["settings"] = det.settings
+    return out
 
 
 def decision_ratio(filtered: np.ndarray) -> np.ndarray:
@@ -151,15 +148,19 @@ def decision_ratio(filtered: np.ndarray) -> np.ndarray:
         return top2[:, 1] / top2[:, 0]
 
 
-def timeseries(rec: FlightRecord, bank: BankResult, faults) -> dict[str, np.ndarray]:
-    """A row per step, units in the column names (columns in file order)."""
+def timeseries(rec: FlightRecord, det: DetectorResult, faults,
+               results: dict[str, DetectorResult] | None = None) -> dict[str, np.ndarray]:
+    """A row per step, units in the column names (columns in file order): truth,
+    measurements, the primary detector ``det`` in full, then each other detector of
+    ``results`` by its declared mode (``declared_mode_<name>``)."""
+    nan = np.full(rec.n, np.nan)
     cols: dict[str, np.ndarray] = {"t_s": rec.t_s}
     for name in STATE_NAMES:
         cols[f"true_{name}"] = rec.truth[:, TX[name]]
     for name in STATE_NAMES:
         cols[f"meas_{name}"] = rec.meas[:, MX[name]]
     for i, name in enumerate(STATE_NAMES):
-        cols[f"est_{name}"] = bank.fused[:, i]
+        cols[f"est_{name}"] = det.fused[:, i]
     cols["true_altitude_m"] = rec.truth[:, TX["altitude_m"]]
     cols["true_airspeed_mps"] = rec.truth[:, TX["airspeed_mps"]]
     for axis in ("north", "east", "down"):  # the plant's air and ground velocity (truth only)
@@ -170,22 +171,27 @@ def timeseries(rec: FlightRecord, bank: BankResult, faults) -> dict[str, np.ndar
     cols["aileron_cmd_deg"] = deg(rec.cmd[:, 0])
     cols["aileron_true_deg"] = deg(rec.truth[:, TX["aileron_eff_rad"]])
     cols["aileron_actual_deg"] = deg(rec.truth[:, TX["aileron_rad"]])
-    cols["aileron_est_deg"] = deg(bank.aileron_est_rad)
+    cols["aileron_est_deg"] = deg(det.surfaces.get("aileron", nan))
     for side in ("left", "right"):  # each side in the roll sense; one command for both
         cols[f"{side}_aileron_cmd_deg"] = deg(rec.cmd[:, 0])
         cols[f"{side}_aileron_actual_deg"] = deg(rec.truth[:, TX[f"{side}_aileron_rad"]])
     cols["elevator_cmd_deg"] = deg(rec.cmd[:, 1])
     cols["elevator_true_deg"] = deg(rec.truth[:, TX["elevator_eff_rad"]])
     cols["elevator_actual_deg"] = deg(rec.truth[:, TX["elevator_rad"]])
-    cols["elevator_est_deg"] = deg(bank.elevator_est_rad)
+    cols["elevator_est_deg"] = deg(det.surfaces.get("elevator", nan))
     cols["throttle_cmd"] = rec.cmd[:, 3]
-    for stage, arr in (("raw", bank.raw), ("filtered", bank.filtered),
-                       ("decided", bank.decided)):
-        for j, mode in enumerate(MODES):
+    for stage, arr in det.probabilities.items():
+        for j, mode in enumerate(det.modes):
             cols[f"p_{stage}_{mode}"] = arr[:, j]
-    cols["decision_ratio"] = decision_ratio(bank.filtered)
-    cols["declared_mode"] = declared_modes(bank)
+    if "filtered" in det.probabilities:
+        cols["decision_ratio"] = decision_ratio(det.probabilities["filtered"])
+    for key, arr in det.signals.items():
+        cols[key] = arr
+    cols["declared_mode"] = det.declared_modes
     cols["true_mode"] = true_modes(rec.t_s, faults)
-    for j, name in enumerate(FILTER_NAMES):
-        cols[f"repairs_{name}"] = bank.repairs[:, j]
+    for name, count in det.repair_series.items():
+        cols[f"repairs_{name}"] = count
+    for name, other in (results or {}).items():
+        if other is not det:
+            cols[f"declared_mode_{name}"] = other.declared_modes
     return cols

@@ -1,0 +1,218 @@
+"""Interacting multiple models (Zhang and Li 1998, the source of the paper's decision rule)
+over the same hypothesis filters as the MMAE bank (UKFs on the onboard model), with a
+Markov mode-transition matrix: stay with probability ``1 - (K - 1) s``, switch to each
+other mode with ``s`` (``switch_probability`` per step).
+
+Mixing with unequal state sizes: every filter is seen in the full 10-state space (the 8
+common states, aileron, elevator); a surface a hypothesis does not carry is the value that
+hypothesis assumes for it (the command, or the other filter's estimate when cross-fed) with
+zero variance. Each filter's mixed prior is the omega-weighted mean and covariance (spread
+of the means included) in that space, restricted to its own states: the common states mix
+across every mode, a surface state across the modes that carry or assume it. Where the
+sizes agree this is the textbook IMM (tested against filterpy's ``IMMEstimator``).
+
+The mode probabilities ``mu_j ~ L_j c_j`` (``c_j = sum_i T_ij mu_i``) go through the same
+floor, moving average, ratio decision and confirmation as the MMAE bank's.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numba
+import numpy as np
+
+from fdd_harness.detectors.base import DetectorResult, Record
+from fdd_harness.detectors.inputs import model_inputs
+from fdd_harness.detectors.kernels import NMAX, chain_start, chain_step, sigma_weights, ukf_step
+from fdd_harness.detectors.mmae import (
+    CHUNK_STEPS,
+    BankConfig,
+    BankResult,
+    _check,
+    as_result,
+    filter_index,
+    initial_states,
+)
+from fdd_harness.model import N_STATES
+
+M = N_STATES
+
+
+def transition_matrix(k: int, switch_probability: float) -> np.ndarray:
+    """``T[i, j]``: probability of mode j at the next step given mode i now."""
+    if not 0 < switch_probability * (k - 1) < 1:
+        raise ValueError(f"switch_probability {switch_probability} with {k} modes: expected "
+                         f"0 < s < 1/{k - 1}")
+    T = np.full((k, k), switch_probability)
+    np.fill_diagonal(T, 1.0 - (k - 1) * switch_probability)
+    return T
+
+
+@numba.njit(cache=True)
+def mix(mu, T, xf, Pf, x_out, P_out, cbar):
+    """IMM mixing in a common space: ``xf`` (K, d), ``Pf`` (K, d, d) each filter's estimate,
+    ``mu`` (K) the mode probabilities; writes ``cbar`` (K) the predicted mode probabilities
+    and each filter's mixed mean ``x_out`` (K, d) and covariance ``P_out`` (K, d, d)."""
+    nk = mu.shape[0]
+    d = xf.shape[1]
+    for j in range(nk):
+        c = 0.0
+        for i in range(nk):
+            c += T[i, j] * mu[i]
+        cbar[j] = c
+    for j in range(nk):
+        for a in range(d):
+            acc = 0.0
+            for i in range(nk):
+                acc += T[i, j] * mu[i] / cbar[j] * xf[i, a]
+            x_out[j, a] = acc
+        for a in range(d):
+            for b in range(a, d):
+                acc = 0.0
+                for i in range(nk):
+                    w = T[i, j] * mu[i] / cbar[j]
+                    acc += w * (Pf[i, a, b] + (xf[i, a] - x_out[j, a])
+                                * (xf[i, b] - x_out[j, b]))
+                P_out[j, a, b] = acc
+                P_out[j, b, a] = acc
+
+
+@numba.njit(cache=True)
+def _slots(kind, slot):
+    """Full-space index of a kind's states: 0..7 common, then its surfaces (8 aileron,
+    9 elevator); the count into ``slot``."""
+    for i in range(M):
+        slot[i] = i
+    if kind == 0:
+        return M
+    if kind == 1:
+        slot[M] = M
+        return M + 1
+    if kind == 2:
+        slot[M] = M + 1
+        return M + 1
+    slot[M] = M
+    slot[M + 1] = M + 1
+    return M + 2
+
+
+@numba.njit(cache=True)
+def imm_chunk(k0, k1, meas, cmd, prm, dt, kinds, T, x, P, p, hist, run, Q, R, wm0, wc0, wi,
+              csq, use_alpha_term, floor, ratio_threshold, confirm_p, confirm_n,
+              cross_feed_estimates, states, raw, filt, dec, declared, repairs, maha_out):
+    """Steps ``k0 <= k < k1`` of the IMM, resumable as :func:`mmae.mmae_chunk` is, with the
+    same arguments plus the transition matrix ``T``. Returns 0 or the failing step."""
+    nf = kinds.shape[0]
+    ia = filter_index(kinds, 1)
+    ie = filter_index(kinds, 2)
+    sig = np.empty((2 * NMAX + 1, NMAX))
+    prop = np.empty((2 * NMAX + 1, NMAX))
+    L = np.empty((NMAX, NMAX))
+    work = np.empty((NMAX, NMAX))
+    xdot = np.empty(NMAX)
+    res = np.empty(M)
+    S = np.empty((M, M))
+    ll = np.empty(3)
+    logp = np.empty(nf)
+    cbar = np.empty(nf)
+    xf = np.zeros((nf, NMAX))
+    Pf = np.zeros((nf, NMAX, NMAX))
+    xm = np.empty((nf, NMAX))
+    Pm = np.empty((nf, NMAX, NMAX))
+    slot = np.empty(NMAX, dtype=np.int64)
+    log2pi = math.log(2.0 * math.pi)
+    for k in range(k0, k1):
+        other_a = cmd[k, 0]
+        other_e = cmd[k, 1]
+        if cross_feed_estimates:
+            if ia >= 0:
+                other_a = x[ia, M]
+            if ie >= 0:
+                other_e = x[ie, M]
+        # each filter in the full space: what it carries, and what it assumes (no variance)
+        for f in range(nf):
+            xf[f, :] = 0.0
+            Pf[f, :, :] = 0.0
+            kind = kinds[f]
+            xf[f, M] = cmd[k, 0] if kind == 0 else other_a
+            xf[f, M + 1] = cmd[k, 1] if kind == 0 else other_e
+            n = _slots(kind, slot)
+            for a in range(n):
+                xf[f, slot[a]] = x[f, a]
+                for b in range(n):
+                    Pf[f, slot[a], slot[b]] = P[f, a, b]
+        mix(p, T, xf, Pf, xm, Pm, cbar)
+        for f in range(nf):
+            n = _slots(kinds[f], slot)
+            for a in range(n):
+                x[f, a] = xm[f, slot[a]]
+                for b in range(n):
+                    P[f, a, b] = Pm[f, slot[a], slot[b]]
+        for f in range(nf):
+            n = _slots(kinds[f], slot)
+            ok = ukf_step(x[f], P[f], n, kinds[f], cmd[k], other_a, other_e, meas[k], prm, dt,
+                          Q[f], R, wm0[f], wc0[f], wi[f], csq[f], sig, prop, L, work, xdot,
+                          res, S, ll)
+            if not ok:
+                return k
+            maha_out[k, f] = ll[0]
+            repairs[k, f] = int(ll[2])
+            loglik = -0.5 * ll[0]
+            if use_alpha_term:
+                loglik += -0.5 * ll[1] - 0.5 * M * log2pi
+            logp[f] = math.log(cbar[f]) + loglik
+            for i in range(n):
+                states[f, k, i] = x[f, i]
+        declared[k] = chain_step(k, logp, p, floor, hist, filt[k], dec[k], run,
+                                 ratio_threshold, confirm_p, confirm_n)
+        raw[k] = p
+    return 0
+
+
+def run_imm(meas: np.ndarray, cmd: np.ndarray, params: np.ndarray, dt_s: float,
+            cfg: BankConfig, chunk_steps: int = CHUNK_STEPS) -> BankResult:
+    """The compiled IMM over a whole record (arguments as :func:`mmae.run_bank`)."""
+    _check(meas, cmd)
+    z = np.ascontiguousarray(meas[:, :M], dtype=np.float64)
+    c = model_inputs(np.asarray(meas, dtype=np.float64), np.asarray(cmd, dtype=np.float64),
+                     cfg, float(dt_s))
+    n, nf = len(z), len(cfg.modes)
+    kinds, dims = cfg.kinds, cfg.dims
+    T = transition_matrix(nf, cfg.switch_probability)
+    x = np.nan_to_num(initial_states(z, c, cfg.modes), nan=0.0)
+    P = cfg.P0()
+    Q, R = cfg.Q(), cfg.R()
+    states = np.full((nf, n, NMAX), np.nan)
+    raw = np.full((n, nf), np.nan)
+    filt = np.full((n, nf), np.nan)
+    dec = np.full((n, nf), np.nan)
+    declared = np.zeros(n, dtype=np.int64)
+    repairs = np.zeros((n, nf), dtype=np.int64)
+    maha = np.full((n, nf), np.nan)
+    p = np.empty(nf)
+    hist = np.zeros((cfg.maf_window, nf))
+    run = np.zeros(2, dtype=np.int64)
+    wm0, wc0, wi, csq = sigma_weights(dims, cfg.sigma_alpha, cfg.sigma_beta, cfg.sigma_kappa)
+    chain_start(cfg.probability_floor, p, hist, filt[0], dec[0])
+    raw[0] = p
+    for f in range(nf):
+        states[f, 0, :dims[f]] = x[f, :dims[f]]
+    status = 0
+    for k0 in range(1, n, chunk_steps):
+        status = imm_chunk(k0, min(n, k0 + chunk_steps), z, c, params, float(dt_s), kinds, T,
+                           x, P, p, hist, run, Q, R, wm0, wc0, wi, csq, cfg.use_alpha_term,
+                           cfg.probability_floor, cfg.ratio_threshold,
+                           cfg.confirm_probability, cfg.confirm_samples,
+                           cfg.cross_feed_estimates, states, raw, filt, dec, declared,
+                           repairs, maha)
+        if status:
+            break
+    return BankResult(states, raw, filt, dec, declared, repairs, maha, int(status), cfg.modes)
+
+
+def detect(record: Record, cfg: BankConfig, params: np.ndarray) -> DetectorResult:
+    t0 = time.perf_counter()
+    res = run_imm(record.meas, record.cmd, params, record.dt_s, cfg)
+    return as_result(res, "imm", cfg, time.perf_counter() - t0)

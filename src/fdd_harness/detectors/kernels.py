@@ -1,0 +1,435 @@
+"""The compiled pieces every detector is built from (numba, ``cache=True``, so a second
+process does not compile): the filter steps (unscented and extended Kalman filter over the
+onboard model, one measurement update), the hypothesis models (which surfaces a filter
+carries as states), and the classifier chain (Bayes step with the floor, moving average,
+decision, confirmation) one sample at a time.
+
+Same algorithm, step for step, as the plain numpy reference in :mod:`fdd_harness.ukf`,
+:mod:`fdd_harness.classifier` and :func:`fdd_harness.detectors.mmae.run_reference`; the
+tests hold the two equal. Fixed-size loops, no allocation inside the time loop.
+
+Hypothesis kinds (a filter's augmented states after the 8 measured ones): 0 none (the
+commanded surfaces), 1 aileron, 2 elevator, 3 aileron and elevator (10 states).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from fdd_harness.model import N_STATES, step_into
+
+M = N_STATES  # measured states
+NMAX = N_STATES + 2  # the largest filter: both surfaces augmented
+KIND_DIMS = (N_STATES, N_STATES + 1, N_STATES + 1, N_STATES + 2)
+JITTER = (1e-12, 1e-9, 1e-6)
+
+
+@numba.njit(cache=True)
+def _chol(A, n, L):
+    """Lower Cholesky factor of A[:n, :n] into L; False if A is not positive definite."""
+    for j in range(n):
+        s = A[j, j]
+        for k in range(j):
+            s -= L[j, k] * L[j, k]
+        if not s > 0.0:
+            return False
+        d = math.sqrt(s)
+        L[j, j] = d
+        for i in range(j + 1, n):
+            t = A[i, j]
+            for k in range(j):
+                t -= L[i, k] * L[j, k]
+            L[i, j] = t / d
+        for i in range(j):
+            L[i, j] = 0.0
+    return True
+
+
+@numba.njit(cache=True)
+def _robust_chol(A, n, L, work):
+    """Cholesky with repair (jitter, then eigenvalue clipping); returns repairs (0 or 1),
+    or -1 for non-finite input."""
+    for i in range(n):
+        for j in range(n):
+            if not math.isfinite(A[i, j]):
+                return -1
+    if _chol(A, n, L):
+        return 0
+    scale = 0.0
+    for i in range(n):
+        scale += abs(A[i, i])
+    scale = max(scale / n, 1e-300)
+    for rel in JITTER:
+        for i in range(n):
+            for j in range(n):
+                work[i, j] = A[i, j]
+            work[i, i] += rel * scale
+        if _chol(work, n, L):
+            return 1
+    sym = 0.5 * (A[:n, :n] + A[:n, :n].T)
+    vals, vecs = np.linalg.eigh(sym)
+    floor = max(vals.max(), scale) * 1e-12
+    for i in range(n):
+        if vals[i] < floor:
+            vals[i] = floor
+    fixed = (vecs * vals) @ vecs.T
+    for i in range(n):
+        for j in range(n):
+            work[i, j] = 0.5 * (fixed[i, j] + fixed[j, i])
+        work[i, i] += floor
+    _chol(work, n, L)
+    return 1
+
+
+@numba.njit(cache=True)
+def kind_dim(kind):
+    """States of a filter of hypothesis ``kind``."""
+    if kind == 0:
+        return M
+    if kind == 3:
+        return M + 2
+    return M + 1
+
+
+@numba.njit(cache=True)
+def _fx(sig, kind, cmd, other_a, other_e, prm, dt, xdot, out):
+    """Model step of one sigma point of hypothesis ``kind``: the surfaces it carries are its
+    states (random walks, carried unchanged); the others are ``other_a`` / ``other_e``
+    (kind 0: the commands in ``cmd``). ``cmd = [da, de, dr, throttle, wind_u, wind_v,
+    wind_w, extra velocity variance, extra rate variance]``."""
+    if kind == 0:
+        step_into(sig, cmd[0], cmd[1], cmd[2], cmd[3], prm, dt, xdot, out, cmd[4], cmd[5],
+                  cmd[6])
+    elif kind == 1:
+        step_into(sig, sig[M], other_e, cmd[2], cmd[3], prm, dt, xdot, out, cmd[4], cmd[5],
+                  cmd[6])
+        out[M] = sig[M]
+    elif kind == 2:
+        step_into(sig, other_a, sig[M], cmd[2], cmd[3], prm, dt, xdot, out, cmd[4], cmd[5],
+                  cmd[6])
+        out[M] = sig[M]
+    else:
+        step_into(sig, sig[M], sig[M + 1], cmd[2], cmd[3], prm, dt, xdot, out, cmd[4],
+                  cmd[5], cmd[6])
+        out[M] = sig[M]
+        out[M + 1] = sig[M + 1]
+
+
+@numba.njit(cache=True)
+def _update(x, P, n, z, R, L, work, xdot, res, S, sig, repairs, loglik_out):
+    """Measurement update ``z = x[:M] + v`` of the prior (x, P) of ``n`` states, in place;
+    writes (r' S^-1 r, log|S|, repairs) into ``loglik_out``. False on a non-finite S."""
+    for i in range(M):
+        res[i] = z[i] - x[i]
+        for j in range(M):
+            S[i, j] = 0.5 * (P[i, j] + P[j, i] + R[i, j] + R[j, i])
+    rc = _robust_chol(S, M, L, work)
+    if rc < 0:
+        return False
+    repairs += rc
+    # y = Ls^-1 r
+    y = xdot  # reuse scratch (length >= M)
+    for i in range(M):
+        t = res[i]
+        for k in range(i):
+            t -= L[i, k] * y[k]
+        y[i] = t / L[i, i]
+    maha = 0.0
+    logdet = 0.0
+    for i in range(M):
+        maha += y[i] * y[i]
+        logdet += 2.0 * math.log(L[i, i])
+    # K = Pxz S^-1: solve S K' = Pxz' column by column of K' (rows of K)
+    K = work  # n x M scratch
+    for r in range(n):
+        # forward: Ls a = Pxz[r, :]
+        for i in range(M):
+            t = P[r, i]
+            for k in range(i):
+                t -= L[i, k] * K[r, k]
+            K[r, i] = t / L[i, i]
+        # backward: Ls' b = a
+        for i in range(M - 1, -1, -1):
+            t = K[r, i]
+            for k in range(i + 1, M):
+                t -= L[k, i] * K[r, k]
+            K[r, i] = t / L[i, i]
+    for i in range(n):
+        acc = 0.0
+        for j in range(M):
+            acc += K[i, j] * res[j]
+        sig[0, i] = acc  # scratch: K r
+    # P -= K S K'  (K S = Pxz, so K S K' = K Pxz'); T into sig rows 1..n first, as it
+    # reads the prior P
+    for i in range(n):
+        for j in range(n):
+            acc = 0.0
+            for k in range(M):
+                acc += K[i, k] * P[j, k]
+            sig[1 + i, j] = acc
+    for i in range(n):
+        x[i] += sig[0, i]
+        for j in range(i, n):
+            v = P[i, j] - 0.5 * (sig[1 + i, j] + sig[1 + j, i])
+            P[i, j] = v
+            P[j, i] = v
+    loglik_out[0] = maha
+    loglik_out[1] = logdet
+    loglik_out[2] = repairs
+    return True
+
+
+@numba.njit(cache=True)
+def ukf_step(x, P, n, kind, cmd, other_a, other_e, z, prm, dt, Q, R, wm0, wc0, wi, c_sqrt,
+             sig, prop, L, work, xdot, res, S, loglik_out):
+    """Unscented predict with ``cmd = [da, de, dr, throttle, wind_u, wind_v, wind_w, dq_vel,
+    dq_rate]`` (the last two: extra process-noise variance of the velocities and rates this
+    step), the surfaces the hypothesis does not carry at ``other_a`` / ``other_e``, then the
+    update with ``z``. Updates x, P in place; writes the residual into ``res``, S into ``S``
+    and (maha, log|S|, repairs) into ``loglik_out``. Returns False on a non-finite
+    covariance."""
+    repairs = 0
+    rc = _robust_chol(P, n, L, work)
+    if rc < 0:
+        return False
+    repairs += rc
+    # sigma points
+    for i in range(n):
+        sig[0, i] = x[i]
+    for k in range(n):
+        for i in range(n):
+            d = c_sqrt * L[i, k]
+            sig[1 + k, i] = x[i] + d
+            sig[1 + n + k, i] = x[i] - d
+    num = 2 * n + 1
+    for s in range(num):
+        _fx(sig[s], kind, cmd, other_a, other_e, prm, dt, xdot, prop[s])
+    # prior mean and covariance
+    for i in range(n):
+        acc = wm0 * prop[0, i]
+        for s in range(1, num):
+            acc += wi * prop[s, i]
+        x[i] = acc
+    for i in range(n):
+        for j in range(i, n):
+            acc = wc0 * (prop[0, i] - x[i]) * (prop[0, j] - x[j])
+            for s in range(1, num):
+                acc += wi * (prop[s, i] - x[i]) * (prop[s, j] - x[j])
+            acc += 0.5 * (Q[i, j] + Q[j, i])
+            if i == j and i < 6:  # adaptive process noise: extra variance this step
+                acc += cmd[7] if i < 3 else cmd[8]
+            P[i, j] = acc
+            P[j, i] = acc
+    return _update(x, P, n, z, R, L, work, xdot, res, S, sig, repairs, loglik_out)
+
+
+#: Relative step of the EKF's central-difference Jacobian (``h_i = EKF_STEP * max(1, |x_i|)``:
+#: about the cube root of the machine epsilon, where truncation and rounding errors balance).
+EKF_STEP = 6e-6
+
+
+@numba.njit(cache=True)
+def jacobian(x, n, kind, cmd, other_a, other_e, prm, dt, xdot, out, F, xp, xm, fp, fm):
+    """``F = d f / d x`` of hypothesis ``kind``'s model step at ``x`` (n states) by central
+    differences, column by column; ``out`` gets ``f(x)``. The model is smooth (linear
+    aerodynamics in alpha, beta, rates and surfaces over rigid-body equations), so central
+    differences are accurate to about 1e-10 relative."""
+    _fx(x, kind, cmd, other_a, other_e, prm, dt, xdot, out)
+    for j in range(n):
+        h = EKF_STEP * max(1.0, abs(x[j]))
+        for i in range(n):
+            xp[i] = x[i]
+            xm[i] = x[i]
+        xp[j] += h
+        xm[j] -= h
+        _fx(xp, kind, cmd, other_a, other_e, prm, dt, xdot, fp)
+        _fx(xm, kind, cmd, other_a, other_e, prm, dt, xdot, fm)
+        for i in range(n):
+            F[i, j] = (fp[i] - fm[i]) / (2.0 * h)
+
+
+@numba.njit(cache=True)
+def ekf_predict(x, P, n, F, fx, Q, cmd, T):
+    """``x = f(x)``, ``P = F P F' + Q`` (plus the adaptive extra variance in ``cmd[7:9]``),
+    symmetric; ``T`` scratch (n, n)."""
+    for i in range(n):
+        for j in range(n):
+            acc = 0.0
+            for k in range(n):
+                acc += F[i, k] * P[k, j]
+            T[i, j] = acc
+    for i in range(n):
+        x[i] = fx[i]
+        for j in range(i, n):
+            acc = 0.0
+            for k in range(n):
+                acc += T[i, k] * F[j, k]
+            acc += 0.5 * (Q[i, j] + Q[j, i])
+            if i == j and i < 6:
+                acc += cmd[7] if i < 3 else cmd[8]
+            P[i, j] = acc
+            P[j, i] = acc
+
+
+@numba.njit(cache=True)
+def ekf_step(x, P, n, kind, cmd, other_a, other_e, z, prm, dt, Q, R, sig, prop, L, work,
+             xdot, res, S, loglik_out):
+    """Extended Kalman filter step of the same hypothesis model: predict through the model
+    with its central-difference Jacobian (:func:`jacobian`), then the same update as the
+    UKF's. Scratch as :func:`ukf_step`'s (``sig``, ``prop`` at least (2 n + 1, n))."""
+    for i in range(n):
+        for j in range(n):
+            if not math.isfinite(P[i, j]):
+                return False
+    F = prop[:n]
+    fx = sig[0]
+    jacobian(x, n, kind, cmd, other_a, other_e, prm, dt, xdot, fx, F, sig[1], sig[2],
+             sig[3], sig[4])
+    ekf_predict(x, P, n, F, fx, Q, cmd, work)
+    return _update(x, P, n, z, R, L, work, xdot, res, S, sig, 0, loglik_out)
+
+
+@numba.njit(cache=True)
+def sigma_weights(dims, sp_alpha, sp_beta, sp_kappa):
+    """Van der Merwe sigma-point weights per filter of ``dims`` states: (wm0, wc0, wi,
+    sqrt(n + lambda))."""
+    k = dims.shape[0]
+    wm0 = np.empty(k)
+    wc0 = np.empty(k)
+    wi = np.empty(k)
+    csq = np.empty(k)
+    for f in range(k):
+        nn = dims[f]
+        lam = sp_alpha * sp_alpha * (nn + sp_kappa) - nn
+        wm0[f] = lam / (nn + lam)
+        wc0[f] = wm0[f] + 1.0 - sp_alpha * sp_alpha + sp_beta
+        wi[f] = 0.5 / (nn + lam)
+        csq[f] = math.sqrt(nn + lam)
+    return wm0, wc0, wi, csq
+
+
+@numba.njit(cache=True)
+def _floor_normalise(p, floor):
+    """Renormalise to 1 with no entry below ``floor`` (floored entries stay at it)."""
+    k = p.shape[0]
+    fixed = np.zeros(k, dtype=np.bool_)
+    for _ in range(k):
+        free = 0.0
+        n_fixed = 0
+        for i in range(k):
+            if fixed[i]:
+                n_fixed += 1
+            else:
+                free += p[i]
+        budget = 1.0 - n_fixed * floor
+        changed = False
+        for i in range(k):
+            if not fixed[i]:
+                p[i] = p[i] / free * budget if free > 0 else budget / (k - n_fixed)
+                if p[i] < floor:
+                    fixed[i] = True
+                    changed = True
+        if not changed:
+            break
+    for i in range(k):
+        if fixed[i]:
+            p[i] = floor
+
+
+@numba.njit(cache=True)
+def actuator_lag(cmd, gain, step, out):
+    """Surface positions (n, k) from commands through a first-order lag (``gain`` = 1 -
+    exp(-dt / tau)) and a rate limit of ``step`` per sample, from the first command."""
+    n, k = cmd.shape
+    for j in range(k):
+        pos = cmd[0, j]
+        out[0, j] = pos
+        for i in range(1, n):
+            d = gain * (cmd[i, j] - pos)
+            if d > step:
+                d = step
+            elif d < -step:
+                d = -step
+            pos = pos + d
+            out[i, j] = pos
+
+
+@numba.njit(cache=True)
+def chain_start(floor, p, hist, filt0, dec0):
+    """Sample 0 of the classifier chain: P = 1 on no fault, the fault modes at the floor."""
+    p[:] = 0.0
+    p[0] = 1.0
+    _floor_normalise(p, floor)
+    hist[:, :] = 0.0
+    hist[0] = p
+    filt0[:] = p
+    dec0[:] = 0.0
+    dec0[0] = 1.0
+
+
+@numba.njit(cache=True)
+def chain_step(k, logp, p, floor, hist, filt_k, dec_k, run, ratio_threshold, confirm_p,
+               confirm_n):
+    """One sample of the classifier chain over K modes (method.md sections 3-5): ``logp``
+    (log prior + log likelihood per mode) normalised into ``p`` with the floor; the moving
+    average over the ``hist`` window (fewer samples at the start) into ``filt_k``; Zhang
+    and Li's ratio decision into ``dec_k`` (ties go to the lowest index: no fault first);
+    the confirmation run ``run = [mode, length]``. Returns the declared mode."""
+    nm = p.shape[0]
+    window = hist.shape[0]
+    mx = logp[0]
+    for f in range(1, nm):
+        mx = max(mx, logp[f])
+    tot = 0.0
+    for f in range(nm):
+        p[f] = math.exp(logp[f] - mx)
+        tot += p[f]
+    for f in range(nm):
+        p[f] /= tot
+    _floor_normalise(p, floor)
+    hist[k % window] = p
+    cnt = min(k + 1, window)
+    for f in range(nm):
+        acc = 0.0
+        for j in range(cnt):
+            acc += hist[j, f]
+        filt_k[f] = acc / cnt
+    j = 0
+    for f in range(1, nm):
+        if filt_k[f] > filt_k[j]:
+            j = f
+    second = 0.0
+    for f in range(nm):
+        if f != j and filt_k[f] > second:
+            second = filt_k[f]
+    ratio = filt_k[j] / second if second > 0 else np.inf
+    if j != 0 and ratio >= ratio_threshold:
+        for f in range(nm):
+            dec_k[f] = filt_k[f]
+    else:
+        dec_k[:] = 0.0
+        dec_k[0] = 1.0
+    cur = 0
+    for f in range(1, nm):
+        if dec_k[f] > confirm_p:
+            cur = f
+    return confirm_step(cur, run, confirm_n)
+
+
+@numba.njit(cache=True)
+def confirm_step(cur, run, confirm_n):
+    """Confirmation (the paper's Remark 1): mode ``cur`` (0: none) this sample; ``run =
+    [mode, length]`` of the current run, updated. Returns the declared mode: the run's mode
+    once it has lasted ``confirm_n`` samples, else 0."""
+    if cur != 0 and cur == run[0]:
+        run[1] += 1
+    elif cur != 0:
+        run[0] = cur
+        run[1] = 1
+    else:
+        run[0] = 0
+        run[1] = 0
+    return run[0] if run[1] >= confirm_n else 0

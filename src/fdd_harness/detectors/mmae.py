@@ -1,0 +1,419 @@
+"""The MMAE bank (method.md section 2) with its classifier, the paper's method (``mmae_ukf``)
+and Ducard and Geering's EKF bank (``mmae_ekf``): configuration, the compiled run, the
+numpy reference run, and the result.
+
+One filter per hypothesis: no fault (8 states, commanded surfaces), aileron (+ aileron as a
+random-walk state, fed the elevator filter's latest elevator estimate), elevator (+ elevator,
+fed the aileron filter's latest aileron estimate), and optionally both surfaces (10 states).
+The bank sees only what an onboard computer has: measured states, air data and commands.
+The EKF variant linearises the same model by central differences
+(:func:`fdd_harness.detectors.kernels.jacobian`).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass, field
+
+import numba
+import numpy as np
+
+from fdd_harness import classifier as clf
+from fdd_harness import ukf
+from fdd_harness.detectors.base import (
+    MODE_KIND,
+    THREE_MODES,
+    DetectorResult,
+    Record,
+    filter_name,
+)
+from fdd_harness.detectors.inputs import model_inputs
+from fdd_harness.detectors.kernels import (
+    KIND_DIMS,
+    NMAX,
+    chain_start,
+    chain_step,
+    ekf_step,
+    sigma_weights,
+    ukf_step,
+)
+from fdd_harness.model import N_STATES, step_into
+
+M = N_STATES
+
+
+@dataclass(frozen=True)
+class BankConfig:
+    """Filter and classifier settings. Defaults and their reasons: docs/estimator.md."""
+
+    # measurement noise the filters assume (per group; floored so R stays positive
+    # definite when a sensor is near noise-free)
+    r_velocity_mps: float = 0.02
+    r_angle_deg: float = 0.02
+    r_rate_dps: float = 0.02
+    r_floor_scale: float = 1.0  # R std never below this times the r_*_floor values
+    r_velocity_floor_mps: float = 0.01
+    r_angle_floor_deg: float = 0.01
+    r_rate_floor_dps: float = 0.01
+    # process noise std per step: model mismatch of our model against the aircraft
+    q_velocity_mps: float = 0.005
+    q_rate_rad_s: float = 0.005
+    q_angle_rad: float = 0.0002
+    q_surface_rad: float = 0.004  # random walk of the monitored surface
+    # initial uncertainty of the monitored surface
+    p0_surface_rad: float = math.radians(2.0)
+    # sigma points (Van der Merwe)
+    sigma_alpha: float = 0.5
+    sigma_beta: float = 2.0
+    sigma_kappa: float = 0.0
+    # classifier (paper's values)
+    use_alpha_term: bool = False
+    probability_floor: float = 0.001
+    maf_window: int = 20
+    ratio_threshold: float = 14.0
+    confirm_probability: float = 0.95
+    confirm_samples: int = 10
+    # each fault filter takes the other's latest surface estimate (the paper); False:
+    # the commanded position of the surface it does not monitor
+    cross_feed_estimates: bool = True
+    # the model's aerodynamics see the air-relative velocity from the measured air data
+    # (airspeed, alpha, beta: the wind the onboard computer infers); False: the measured
+    # velocity over the ground, as if the air were still (docs/estimator.md)
+    air_relative: bool = False
+    air_smooth_s: float = 0.5  # the inferred wind, averaged over this long
+    # adaptive process noise: the velocity and rate process-noise std grow by these gains
+    # times the turbulence intensity the air data show (:func:`turbulence_intensity`);
+    # 0: off. Needs the air data (as air_relative does).
+    turbulence_q_velocity_per_mps: float = 0.0
+    turbulence_q_rate_per_m: float = 0.0  # rad/s of q_rate std per m/s of intensity
+    turbulence_window_s: float = 2.0
+    turbulence_smooth_s: float = 0.5
+    turbulence_floor_mps: float = 0.2
+    # the onboard actuator model: the surfaces the model (and the cross-feed) use follow the
+    # command through a first-order lag and a rate limit (the servo's specification; 0:
+    # the command is the position, as the paper's model has it)
+    actuator_tau_s: float = 0.0
+    actuator_rate_limit_rad_s: float = 5.236
+
+    # the hypotheses (their filters, in this order; declared codes index them) and the
+    # filter type of the MMAE bank
+    modes: tuple[str, ...] = THREE_MODES
+    filter: str = "ukf"  # "ukf" (the paper) or "ekf" (Ducard and Geering)
+    # imm: probability per step of switching from a mode to each other one
+    switch_probability: float = 1e-5
+    # residual_chi2: windowed chi-square test of the no-fault filter's normalised
+    # innovations (false-alarm probability per sample, window in samples)
+    chi2_false_alarm_probability: float = 1e-4
+    chi2_window_samples: int = 50
+    # surface_estimate: a surface is faulty when its estimate departs from its modelled
+    # position by more than k standard deviations and at least the minimum offset
+    surface_k_sigma: float = 4.0
+    surface_min_offset_deg: float = 1.0
+
+    @property
+    def kinds(self) -> np.ndarray:
+        return np.array([MODE_KIND[m] for m in self.modes], dtype=np.int64)
+
+    @property
+    def dims(self) -> np.ndarray:
+        return np.array([KIND_DIMS[k] for k in self.kinds], dtype=np.int64)
+
+    def R(self) -> np.ndarray:
+        vel = max(self.r_velocity_mps, self.r_floor_scale * self.r_velocity_floor_mps)
+        ang = math.radians(max(self.r_angle_deg, self.r_floor_scale * self.r_angle_floor_deg))
+        rate = math.radians(max(self.r_rate_dps, self.r_floor_scale * self.r_rate_floor_dps))
+        return np.diag(np.array([vel, vel, vel, rate, rate, rate, ang, ang]) ** 2)
+
+    def Q(self) -> np.ndarray:
+        """(K, 10, 10), a filter per mode; each uses its top-left dims x dims."""
+        q8 = np.array([self.q_velocity_mps] * 3 + [self.q_rate_rad_s] * 3
+                      + [self.q_angle_rad] * 2) ** 2
+        out = np.zeros((len(self.modes), NMAX, NMAX))
+        for f, d in enumerate(self.dims):
+            out[f, :d, :d] = np.diag(np.r_[q8, [self.q_surface_rad**2] * (d - M)])
+        return out
+
+    def P0(self) -> np.ndarray:
+        r = np.diag(self.R())
+        out = np.zeros((len(self.modes), NMAX, NMAX))
+        for f, d in enumerate(self.dims):
+            out[f, :d, :d] = np.diag(np.r_[r, [self.p0_surface_rad**2] * (d - M)])
+        return out
+
+    def settings(self) -> dict:
+        d = asdict(self)
+        d["modes"] = list(self.modes)
+        return d
+
+
+@dataclass(frozen=True)
+class BankResult:
+    """Per step: each filter's state, the probabilities, the declared mode (an index into
+    ``modes``)."""
+
+    states: np.ndarray  # (K, n, 10): filter f's dims states, NaN beyond them
+    raw: np.ndarray  # (n, K)
+    filtered: np.ndarray  # (n, K)
+    decided: np.ndarray  # (n, K)
+    declared: np.ndarray  # (n,) index into modes
+    repairs: np.ndarray  # (n, K) covariance repairs per filter
+    maha: np.ndarray  # (n, K) r' S^-1 r per filter
+    failed_at: int  # 0, or the step where a filter failed numerically
+    modes: tuple[str, ...] = THREE_MODES
+    fused: np.ndarray = field(init=False)  # (n, 8): sum_i P_i x_i, filtered weights
+
+    def __post_init__(self) -> None:
+        fused = np.einsum("nf,fns->ns", self.filtered, self.states[:, :, :M])
+        object.__setattr__(self, "fused", fused)
+
+    def _surface(self, kind: int) -> np.ndarray:
+        f = [MODE_KIND[m] for m in self.modes].index(kind)
+        return self.states[f, :, M]
+
+    @property
+    def aileron_est_rad(self) -> np.ndarray:
+        return self._surface(1)
+
+    @property
+    def elevator_est_rad(self) -> np.ndarray:
+        return self._surface(2)
+
+    @property
+    def repair_counts(self) -> list[int]:
+        return [int(c) for c in self.repairs.sum(axis=0)]
+
+
+def hypothesis_step(s: np.ndarray, kind: int, cmd: np.ndarray, other_a: float,
+                    other_e: float, params: np.ndarray, dt_s: float) -> np.ndarray:
+    """One model step of a hypothesis ``kind`` filter's state ``s`` (8, 9 or 10 long): the
+    surfaces it carries are its states (random walks, carried unchanged); the others are
+    the commands (kind 0) or ``other_a`` / ``other_e``."""
+    da = cmd[0] if kind == 0 else (s[M] if kind in (1, 3) else other_a)
+    de = cmd[1] if kind == 0 else (s[M] if kind == 2 else (s[M + 1] if kind == 3 else other_e))
+    out = np.empty(M)
+    wind = (cmd[4], cmd[5], cmd[6]) if len(cmd) > 4 else (0.0, 0.0, 0.0)
+    step_into(s, da, de, cmd[2], cmd[3], params, dt_s, np.empty(M), out, *wind)
+    return np.r_[out, s[M:]]
+
+
+def initial_states(meas: np.ndarray, cmd: np.ndarray,
+                   modes: tuple[str, ...] = THREE_MODES) -> np.ndarray:
+    """(K, 10): the first measurement, the carried surfaces at their first command, NaN
+    beyond each filter's states."""
+    x0 = np.full((len(modes), NMAX), np.nan)
+    x0[:, :M] = meas[0, :M]
+    for f, m in enumerate(modes):
+        kind = MODE_KIND[m]
+        if kind in (1, 2):
+            x0[f, M] = cmd[0, kind - 1]
+        elif kind == 3:
+            x0[f, M:M + 2] = cmd[0, :2]
+    return x0
+
+
+def _check(meas: np.ndarray, cmd: np.ndarray) -> None:
+    if meas.ndim != 2 or meas.shape[1] < M:
+        raise ValueError(f"meas: expected (n, >= {M}), got {meas.shape}")
+    if cmd.shape != (len(meas), 4):
+        raise ValueError(f"cmd: expected ({len(meas)}, 4), got {cmd.shape}")
+
+
+#: Steps per compiled call: Python checks for Ctrl-C between chunks (about 30 ms apart), so
+#: the compiled loop is never interrupted from inside and a run stops within a chunk.
+CHUNK_STEPS = 2000
+
+
+@numba.njit(cache=True)
+def filter_index(kinds, kind):
+    for f in range(kinds.shape[0]):
+        if kinds[f] == kind:
+            return f
+    return -1
+
+
+@numba.njit(cache=True)
+def mmae_chunk(k0, k1, meas, cmd, prm, dt, kinds, use_ekf, x, P, p, hist, run, Q, R, wm0,
+               wc0, wi, csq, use_alpha_term, floor, ratio_threshold, confirm_p, confirm_n,
+               cross_feed_estimates, states, raw, filt, dec, declared, repairs, maha_out):
+    """Steps ``k0 <= k < k1`` of the bank, resumable: the filter means ``x`` (K, 10) and
+    covariances ``P`` (K, 10, 10), the probabilities ``p`` (K), the moving-average history
+    ``hist`` (window, K) and the confirmation run ``run`` = [mode, length] carry the state
+    from one chunk to the next, and the outputs are written in place. Returns 0, or the step
+    where a filter failed numerically. Chunks give the same numbers as one call."""
+    nf = kinds.shape[0]
+    ia = filter_index(kinds, 1)
+    ie = filter_index(kinds, 2)
+    sig = np.empty((2 * NMAX + 1, NMAX))
+    prop = np.empty((2 * NMAX + 1, NMAX))
+    L = np.empty((NMAX, NMAX))
+    work = np.empty((NMAX, NMAX))
+    xdot = np.empty(NMAX)
+    res = np.empty(M)
+    S = np.empty((M, M))
+    ll = np.empty(3)
+    logp = np.empty(nf)
+    log2pi = math.log(2.0 * math.pi)
+    for k in range(k0, k1):
+        other_a = cmd[k, 0]
+        other_e = cmd[k, 1]
+        if cross_feed_estimates:  # latest estimates of the single-surface filters
+            if ia >= 0:
+                other_a = x[ia, M]
+            if ie >= 0:
+                other_e = x[ie, M]
+        for f in range(nf):
+            n = M if kinds[f] == 0 else (M + 2 if kinds[f] == 3 else M + 1)
+            if use_ekf:
+                ok = ekf_step(x[f], P[f], n, kinds[f], cmd[k], other_a, other_e, meas[k],
+                              prm, dt, Q[f], R, sig, prop, L, work, xdot, res, S, ll)
+            else:
+                ok = ukf_step(x[f], P[f], n, kinds[f], cmd[k], other_a, other_e, meas[k],
+                              prm, dt, Q[f], R, wm0[f], wc0[f], wi[f], csq[f], sig, prop, L,
+                              work, xdot, res, S, ll)
+            if not ok:
+                return k
+            maha_out[k, f] = ll[0]
+            repairs[k, f] = int(ll[2])
+            loglik = -0.5 * ll[0]
+            if use_alpha_term:
+                loglik += -0.5 * ll[1] - 0.5 * M * log2pi
+            logp[f] = math.log(p[f]) + loglik
+            for i in range(n):
+                states[f, k, i] = x[f, i]
+        declared[k] = chain_step(k, logp, p, floor, hist, filt[k], dec[k], run,
+                                 ratio_threshold, confirm_p, confirm_n)
+        raw[k] = p
+    return 0
+
+
+def run_bank(meas: np.ndarray, cmd: np.ndarray, params: np.ndarray, dt_s: float,
+             cfg: BankConfig, chunk_steps: int = CHUNK_STEPS) -> BankResult:
+    """The compiled bank over a whole record. ``meas[:, :8]`` are the measured states;
+    ``cmd[k] = [da, de, dr, throttle]`` applied over (k-1, k]. Run in chunks of
+    ``chunk_steps`` (the result does not depend on it)."""
+    _check(meas, cmd)
+    if chunk_steps < 1:
+        raise ValueError(f"chunk_steps {chunk_steps}: expected >= 1")
+    if cfg.filter not in ("ukf", "ekf"):
+        raise ValueError(f"filter {cfg.filter!r}: expected 'ukf' or 'ekf'")
+    z = np.ascontiguousarray(meas[:, :M], dtype=np.float64)
+    c = model_inputs(np.asarray(meas, dtype=np.float64), np.asarray(cmd, dtype=np.float64),
+                     cfg, float(dt_s))
+    n, nf = len(z), len(cfg.modes)
+    kinds, dims = cfg.kinds, cfg.dims
+    x = np.nan_to_num(initial_states(z, c, cfg.modes), nan=0.0)
+    P = cfg.P0()
+    Q, R = cfg.Q(), cfg.R()
+    states = np.full((nf, n, NMAX), np.nan)
+    raw = np.full((n, nf), np.nan)
+    filt = np.full((n, nf), np.nan)
+    dec = np.full((n, nf), np.nan)
+    declared = np.zeros(n, dtype=np.int64)
+    repairs = np.zeros((n, nf), dtype=np.int64)
+    maha = np.full((n, nf), np.nan)
+    p = np.empty(nf)
+    hist = np.zeros((cfg.maf_window, nf))
+    run = np.zeros(2, dtype=np.int64)
+    wm0, wc0, wi, csq = sigma_weights(dims, cfg.sigma_alpha, cfg.sigma_beta, cfg.sigma_kappa)
+    chain_start(cfg.probability_floor, p, hist, filt[0], dec[0])
+    raw[0] = p
+    for f in range(nf):
+        states[f, 0, :dims[f]] = x[f, :dims[f]]
+    status = 0
+    for k0 in range(1, n, chunk_steps):
+        status = mmae_chunk(k0, min(n, k0 + chunk_steps), z, c, params, float(dt_s), kinds,
+                            cfg.filter == "ekf", x, P, p, hist, run, Q, R, wm0, wc0, wi, csq,
+                            cfg.use_alpha_term, cfg.probability_floor, cfg.ratio_threshold,
+                            cfg.confirm_probability, cfg.confirm_samples,
+                            cfg.cross_feed_estimates, states, raw, filt, dec, declared,
+                            repairs, maha)
+        if status:
+            break
+    return BankResult(states, raw, filt, dec, declared, repairs, maha, int(status), cfg.modes)
+
+
+def run_reference(meas: np.ndarray, cmd: np.ndarray, params: np.ndarray, dt_s: float,
+                  cfg: BankConfig) -> BankResult:
+    """The same UKF bank in plain numpy (ukf.py and classifier.py): slow, for tests."""
+    _check(meas, cmd)
+    z = np.asarray(meas[:, :M], dtype=np.float64)
+    n, nf = len(z), len(cfg.modes)
+    kinds, dims = [int(k) for k in cfg.kinds], [int(d) for d in cfg.dims]
+    x0 = initial_states(z, cmd, cfg.modes)
+    cmd = model_inputs(np.asarray(meas, dtype=np.float64), np.asarray(cmd, dtype=np.float64),
+                       cfg, float(dt_s))
+    Q, P0, R = cfg.Q(), cfg.P0(), cfg.R()
+    sps = [ukf.SigmaPoints(d, cfg.sigma_alpha, cfg.sigma_beta, cfg.sigma_kappa) for d in dims]
+    est = [ukf.Estimate(x0[f, :dims[f]].copy(), P0[f, :dims[f], :dims[f]].copy())
+           for f in range(nf)]
+    states = np.full((nf, n, NMAX), np.nan)
+    for f in range(nf):
+        states[f, 0, :dims[f]] = est[f].x
+    raw = np.full((n, nf), np.nan)
+    repairs = np.zeros((n, nf), dtype=np.int64)
+    maha = np.full((n, nf), np.nan)
+    p = clf.initial_probabilities(cfg.probability_floor, nf)
+    raw[0] = p
+    ia = kinds.index(1) if 1 in kinds else -1
+    ie = kinds.index(2) if 2 in kinds else -1
+
+    def model(kind: int, c: np.ndarray, oa: float, oe: float):
+        return lambda s: hypothesis_step(s, kind, c, oa, oe, params, dt_s)
+
+    failed = 0
+    for k in range(1, n):
+        oa, oe = cmd[k, 0], cmd[k, 1]
+        if cfg.cross_feed_estimates:
+            oa = est[ia].x[M] if ia >= 0 else oa
+            oe = est[ie].x[M] if ie >= 0 else oe
+        lls = np.empty(nf)
+        extra = np.r_[[cmd[k, 7]] * 3, [cmd[k, 8]] * 3, np.zeros(NMAX - 6)]  # adaptive Q
+        try:
+            for f in range(nf):
+                d = dims[f]
+                Qk = Q[f, :d, :d] + np.diag(extra[:d])
+                prior, rep = ukf.predict(est[f], model(kinds[f], cmd[k], oa, oe), Qk, sps[f])
+                up = ukf.update(prior, z[k], R, M)
+                est[f] = up.estimate
+                repairs[k, f] = rep + up.repairs
+                maha[k, f] = up.mahalanobis_sq
+                lls[f] = clf.log_likelihood(up.mahalanobis_sq, up.log_det_S, M,
+                                            cfg.use_alpha_term)
+                states[f, k, :d] = est[f].x
+        except FloatingPointError:
+            failed = k
+            break
+        p = clf.bayes_step(p, lls, cfg.probability_floor)
+        raw[k] = p
+    last = failed if failed else n
+    filt = np.full((n, nf), np.nan)
+    dec = np.full((n, nf), np.nan)
+    declared = np.zeros(n, dtype=np.int64)
+    filt[:last] = clf.moving_average(raw[:last], cfg.maf_window)
+    dec[:last] = clf.decide(filt[:last], cfg.ratio_threshold)
+    dec[0] = np.eye(nf)[0]
+    declared[:last] = clf.confirm(dec[:last], cfg.confirm_probability, cfg.confirm_samples)
+    return BankResult(states, raw, filt, dec, declared, repairs, maha, failed, cfg.modes)
+
+
+def surfaces_of(bank: BankResult) -> dict[str, np.ndarray]:
+    return {"aileron": bank.aileron_est_rad, "elevator": bank.elevator_est_rad}
+
+
+def as_result(bank: BankResult, method: str, cfg: BankConfig, wall_s: float) -> DetectorResult:
+    """A bank run as the result every detector returns."""
+    return DetectorResult(
+        method=method, modes=cfg.modes, declared=bank.declared, fused=bank.fused,
+        surfaces=surfaces_of(bank), failed_at=bank.failed_at,
+        repair_series={filter_name(cfg.filter, m): bank.repairs[:, j]
+                       for j, m in enumerate(cfg.modes)},
+        settings=cfg.settings(), wall_s=wall_s,
+        probabilities={"raw": bank.raw, "filtered": bank.filtered, "decided": bank.decided})
+
+
+def detect(record: Record, cfg: BankConfig, params: np.ndarray, method: str) -> DetectorResult:
+    """``mmae_ukf`` / ``mmae_ekf`` over a record."""
+    t0 = time.perf_counter()
+    bank = run_bank(record.meas, record.cmd, params, record.dt_s, cfg)
+    return as_result(bank, method, cfg, time.perf_counter() - t0)

@@ -26,6 +26,10 @@ The rules (the scoreboard issue):
   ``declared_at_onset`` is a declaration begun before ``start_s`` and standing at it (it never
   detects the fault); ``time_to_clear_s`` from ``end_s`` until no declaration naming the
   surface stands; ``coverage`` the share of the window in which one stands.
+- Per window in which both surfaces are faulty at once (:func:`overlap_windows`): ``isolated``
+  when a declaration of ``aileron+elevator`` begins in ``[start_s, end_s + clear_grace_s]``,
+  ``delay_s`` from the window's start (the later onset), ``coverage`` as for a fault. Outside
+  such a window a declaration of ``aileron+elevator`` is unsupported: a false alarm.
 """
 
 from __future__ import annotations
@@ -256,6 +260,57 @@ def score_fault(fault: Any, tl: _Timeline, d: np.ndarray, spans: list[Span], *,
     return row
 
 
+DUAL_MODE = "+".join(MODE_SURFACES)
+
+
+def overlap_windows(faults: Sequence[Any]) -> list[tuple[float, float]]:
+    """The windows ``[start, end)`` in which every mode surface has a fault at once (an
+    aileron fault and an elevator fault overlapping), merged and in time order."""
+    by: dict[str, list[tuple[float, float]]] = {m: [] for m in MODE_SURFACES}
+    for f in faults:
+        m = SURFACE_MODE[f.surface]
+        if m is not None:
+            by[m].append((_edge(f.start_s), _edge(f.end_s)))
+    out: list[tuple[float, float]] = []
+    for a0, a1 in sorted(by["aileron"]):
+        for e0, e1 in sorted(by["elevator"]):
+            lo, hi = max(a0, e0), min(a1, e1)
+            if lo < hi:
+                out.append((lo, hi))
+    out.sort()
+    merged: list[tuple[float, float]] = []
+    for lo, hi in out:
+        if merged and lo <= merged[-1][1]:
+            merged[-1] = (merged[-1][0], max(merged[-1][1], hi))
+        else:
+            merged.append((lo, hi))
+    return merged
+
+
+def score_overlap(a: float, b: float, tl: _Timeline, d: np.ndarray, spans: list[Span], *,
+                  clear_grace_s: float) -> dict[str, Any]:
+    """A window in which both surfaces are faulty: ``isolated`` when a declaration of
+    ``aileron+elevator`` begins in ``[start_s, end_s + clear_grace_s]`` (``delay_s`` to the
+    first, from the window's start: the second fault's onset), ``declared_at_onset`` the mode
+    standing at its start, ``coverage`` the share of the window declared
+    ``aileron+elevator``."""
+    row: dict[str, Any] = {"start_s": _r(a), "end_s": _r(b), "reached": tl.end_s >= a}
+    if not row["reached"]:
+        return row
+    hi = _edge(b + clear_grace_s)
+    dual = [sp for sp in spans if a <= sp.start_s <= hi
+            and mode_surfaces(sp.mode) == frozenset(MODE_SURFACES)]
+    k_a = int(np.searchsorted(tl.t, a, side="right")) - 1
+    w = tl.weights(a, b)
+    row.update({
+        "isolated": bool(dual),
+        "delay_s": _r(dual[0].start_s - a) if dual else None,
+        "declared_at_onset": str(d[k_a]) if k_a >= 0 else "none",
+        "coverage": _r(float(np.sum(w * (d == DUAL_MODE)) / w.sum())) if w.sum() > 0 else None,
+    })
+    return row
+
+
 def score_run(t_s: np.ndarray, declared: Sequence[str] | np.ndarray, faults: Sequence[Any], *,
               skip_initial_s: float, clear_grace_s: float = DEFAULT_CLEAR_GRACE_S,
               estimates: Mapping[str, tuple[np.ndarray, np.ndarray]] | None = None
@@ -286,8 +341,11 @@ def score_run(t_s: np.ndarray, declared: Sequence[str] | np.ndarray, faults: Seq
                                 estimate_rad=e, truth_rad=tr))
     after = tl.t >= skip
     truth = true_modes(tl.t, faults)
+    overlaps = [score_overlap(a, b, tl, d, spans, clear_grace_s=clear_grace_s)
+                for a, b in overlap_windows(faults)]
     return {
         "faults": rows,
+        "overlaps": overlaps,
         "false_alarms": [s.as_dict() for s in fa],
         "false_alarm_count": len(fa),
         "false_alarm_time_s": _r(sum(s.end_s - s.start_s for s in fa)),
@@ -365,6 +423,14 @@ def score_sweep(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
         confusion.setdefault(truth, {}).setdefault(col, 0)
         confusion[truth][col] += 1
     free = [r for r in ok if not r["faults"]]
+    both = [o for r in ok for o in r.get("overlaps") or [] if o.get("reached")]
+    dual = None
+    if both:
+        iso = [o for o in both if o["isolated"]]
+        dual = {"windows": len(both), "isolated": len(iso),
+                "isolation_rate": _rate(len(iso), len(both)),
+                "delay_s": _stats([o["delay_s"] for o in iso]),
+                "coverage": _stats([o["coverage"] for o in both])}
     return {
         "runs": len(runs), "ok": len(ok), "failed": len(failed), "failed_runs": failed,
         "surfaces": per,
@@ -374,6 +440,7 @@ def score_sweep(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
         "false_alarms_per_hour": n_fa / (flown / 3600.0) if flown > 0 else None,
         "false_alarm_time_fraction": t_fa / flown if flown > 0 else None,
         "confusion": confusion,
+        "dual": dual,
         "fault_free_runs": len(free),
         "fault_free_runs_with_false_alarm": sum(int(r["false_alarm_count"]) > 0
                                                 for r in free),

@@ -43,6 +43,11 @@ FAULT_FIELDS = ("surface", "kind", "start_s", "end_s", "detectable", "reached",
 #: Per-run score columns, from :func:`fdd_harness.scoring.score_run`.
 RUN_FIELDS = ("flown_s", "false_alarm_count", "false_alarm_time_s", "supported_time_s",
               "undeclared_time_s", "agreement")
+#: Per-overlap columns ``o{j}_{field}``: windows in which both surfaces are faulty.
+OVERLAP_FIELDS = ("start_s", "end_s", "reached", "isolated", "delay_s", "declared_at_onset",
+                  "coverage")
+#: Per-detector columns besides the scores.
+DETECTOR_FIELDS = ("method", "detector_status", "us_per_step")
 POOL_RESTARTS = 2  # a local worker process that dies: its runs go to a fresh pool
 MAX_RUNS = 10_000  # runs in one sweep (documented limit)
 MAX_WORKERS = 256
@@ -193,28 +198,71 @@ def run_one(run: dict) -> dict:
     row["status"] = s["status"]
     row["reason"] = s.get("reason", "")
     row["config_sha256"] = s["config_sha256"]
-    for j, f in enumerate(s.get("faults", [])):
-        first = f.get("first_declaration") or {}
-        flat = {**f, "first_declaration_mode": first.get("mode"),
-                "first_declaration_s": first.get("start_s")}
-        for k in FAULT_FIELDS:
-            row[f"f{j}_{k}"] = flat.get(k)
-    for k in RUN_FIELDS:
-        row[k] = s.get(k)
-    fa = s.get("false_alarms", [])
-    row["first_false_alarm"] = fa[0]["mode"] if fa else ""
-    row["first_false_alarm_s"] = fa[0]["start_s"] if fa else None
+    primary = scn.fdd.detector_name
+    for name, det in s.get("detectors", {}).items():
+        _score_columns(row, det, "" if name == primary else f"{name}.")
     row["wall_s"] = round(time.perf_counter() - t0, 3)
     return row
 
 
+def _score_columns(row: dict, det: dict, prefix: str) -> None:
+    """One detector's scores into ``row``, its columns named with ``prefix`` (none for the
+    primary)."""
+    row[f"{prefix}method"] = det["method"]
+    row[f"{prefix}detector_status"] = det["status"]
+    row[f"{prefix}us_per_step"] = det.get("us_per_step")
+    for j, f in enumerate(det.get("faults", [])):
+        first = f.get("first_declaration") or {}
+        flat = {**f, "first_declaration_mode": first.get("mode"),
+                "first_declaration_s": first.get("start_s")}
+        for k in FAULT_FIELDS:
+            row[f"{prefix}f{j}_{k}"] = flat.get(k)
+    for j, o in enumerate(det.get("overlaps", [])):
+        for k in OVERLAP_FIELDS:
+            row[f"{prefix}o{j}_{k}"] = o.get(k)
+    for k in RUN_FIELDS:
+        row[f"{prefix}{k}"] = det.get(k)
+    fa = det.get("false_alarms", [])
+    row[f"{prefix}first_false_alarm"] = fa[0]["mode"] if fa else ""
+    row[f"{prefix}first_false_alarm_s"] = fa[0]["start_s"] if fa else None
+
+
+def detector_names(runs: list[dict]) -> list[str]:
+    """The compared detectors' names over a sweep's runs, in order of first appearance."""
+    names: list[str] = []
+    for r in runs:
+        for c in r["scenario"].get("compare") or []:
+            if isinstance(c, dict) and c.get("name") not in names:
+                names.append(c.get("name"))
+    return names
+
+
+def _n_overlaps(run: dict) -> int:
+    from types import SimpleNamespace
+
+    from fdd_harness.scoring import overlap_windows
+
+    fs = [SimpleNamespace(**{k: f.get(k) for k in ("surface", "start_s", "end_s")})
+          for f in run["scenario"].get("faults") or []]
+    return len(overlap_windows(fs))
+
+
 def columns(spec: SweepSpec, runs: list[dict]) -> list[str]:
+    """runs.csv's columns: the run, then the primary detector's scores unprefixed, then each
+    compared detector's as ``<name>.<column>``."""
     n_faults = max(len(r["scenario"].get("faults") or []) for r in runs)
+    n_over = max(_n_overlaps(r) for r in runs)
     cols = ["run", "seed", "preset", *(k for k in spec.vary if k != "seed"),
             "status", "reason", "config_sha256"]
-    for j in range(n_faults):
-        cols += [f"f{j}_{k}" for k in FAULT_FIELDS]
-    return cols + [*RUN_FIELDS, "first_false_alarm", "first_false_alarm_s", "wall_s"]
+    for prefix in ["", *(f"{n}." for n in detector_names(runs))]:
+        cols += [f"{prefix}{k}" for k in DETECTOR_FIELDS]
+        for j in range(n_faults):
+            cols += [f"{prefix}f{j}_{k}" for k in FAULT_FIELDS]
+        for j in range(n_over):
+            cols += [f"{prefix}o{j}_{k}" for k in OVERLAP_FIELDS]
+        cols += [f"{prefix}{k}" for k in (*RUN_FIELDS, "first_false_alarm",
+                                          "first_false_alarm_s")]
+    return cols + ["wall_s"]
 
 
 def done_runs(csv_path: Path) -> set[int]:

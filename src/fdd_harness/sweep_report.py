@@ -133,4 +133,71 @@ def sweep_plots(out_dir: str | Path) -> list[Path]:
                  fontsize=8)
     save_figure(fig, plots / "confusion.png")
     written.append(plots / "confusion.png")
+    table = summary.get("comparison") or []
+    if len(table) > 1:
+        written.append(_comparison(summary, table, plots / "comparison.png"))
+    if summary.get("tradeoff"):
+        written.append(_tradeoff(summary, plots / "tradeoff.png"))
     return written
+
+
+#: The comparison figure's panels: (table key, axis label, scale).
+PANELS = (("detection_rate", "detection rate (%)", 100.0),
+          ("misisolation_rate", "misisolation (%)", 100.0),
+          ("delay_p50_s", "delay p50 (s)", 1.0), ("delay_p95_s", "delay p95 (s)", 1.0),
+          ("false_alarms_per_hour", "false alarms per flown hour", 1.0),
+          ("us_per_step", "cost (us per step, median)", 1.0))
+
+
+def _comparison(summary: dict, table: list[dict], path: Path) -> Path:
+    """A bar per detector for each figure of the comparison table (no bar: no value, such as
+    a delay with nothing detected; written as n/a)."""
+    names = [f"{r['detector']}\n({r['method']})" for r in table]
+    fig, axes = plt.subplots(2, 3, figsize=(4.0 * 3, 2.2 + 0.45 * len(table) * 2))
+    y = np.arange(len(table))
+    for ax, (key, label, scale) in zip(axes.ravel(), PANELS, strict=True):
+        vals = [r.get(key) for r in table]
+        ax.barh(y, [0 if v is None else v * scale for v in vals], color="tab:blue")
+        for i, v in enumerate(vals):
+            ax.text(0, i, " n/a" if v is None else f" {v * scale:.3g}", va="center",
+                    fontsize=7, color="k")
+        top = max([v * scale for v in vals if v is not None] or [0.0])
+        ax.set_xlim(0, top * 1.15 if top > 0 else 1.0)
+        ax.set_yticks(y, names if ax in axes[:, 0] else [""] * len(y), fontsize=7)
+        ax.invert_yaxis()
+        ax.set_xlabel(label, fontsize=8)
+        ax.grid(alpha=0.3, axis="x")
+    fig.suptitle(_title(summary, "detectors side by side (same flights, same scoring)"),
+                 fontsize=9)
+    fig.tight_layout()
+    save_figure(fig, path)
+    return path
+
+
+def _tradeoff(summary: dict, path: Path) -> Path:
+    """Delay p95 against false alarms per flown hour, a line per detector through its
+    settings (labelled by the first varied setting)."""
+    fig, ax = plt.subplots(figsize=(8.5, 5.2))
+    for name, points in summary["tradeoff"].items():
+        pts = [p for p in points if p["delay_p95_s"] is not None
+               and p["false_alarms_per_hour"] is not None]
+        pts.sort(key=lambda p: p["false_alarms_per_hour"])
+        if not pts:
+            continue
+        x = [max(p["false_alarms_per_hour"], 0.1) for p in pts]  # 0 drawn at 0.1 (log axis)
+        line, = ax.plot(x, [p["delay_p95_s"] for p in pts], "o-", ms=4, label=name)
+        for xx, p in zip(x, pts, strict=True):
+            k, v = next(iter(p["settings"].items()))
+            ax.annotate(f"{v:.3g}" if isinstance(v, float) else str(v), (xx, p["delay_p95_s"]),
+                        fontsize=6, xytext=(3, 3), textcoords="offset points",
+                        color=line.get_color())
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("false alarms per flown hour (0 drawn at 0.1)")
+    ax.set_ylabel("detection delay p95 (s)")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    ax.set_title(_title(summary, "trade-off: each detector's threshold varied (labels)"),
+                 fontsize=9)
+    save_figure(fig, path)
+    return path

@@ -40,12 +40,27 @@ def read_runs(csv_path: Path) -> pd.DataFrame:
     return pd.read_csv(csv_path, dtype={"reason": str, "status": str}, keep_default_na=True)
 
 
-def scored_runs(df: pd.DataFrame) -> list[dict[str, Any]]:
-    """The rows of runs.csv as the scored runs :func:`score_sweep` takes."""
-    n_faults = len(_fault_prefixes(df))
+def scored_runs(df: pd.DataFrame, detector: str = "") -> list[dict[str, Any]]:
+    """The rows of runs.csv as the scored runs :func:`score_sweep` takes, for the primary
+    detector (``detector`` empty) or a compared one (its name). A run counts as failed when
+    the flight or that detector failed."""
+    pre = f"{detector}." if detector else ""
+    n_faults = len(_fault_prefixes(df, pre))
+    n_over = 0
+    while f"{pre}o{n_over}_start_s" in df.columns:
+        n_over += 1
     out = []
     for rec in df.to_dict("records"):
-        r = {k: _value(v) for k, v in rec.items()}
+        all_cols = {k: _value(v) for k, v in rec.items()}
+        r = {k: all_cols[k] for k in ("run", "seed", "status", "reason") if k in all_cols}
+        for k, v in all_cols.items():  # this detector's columns, unprefixed
+            if pre and k.startswith(pre):
+                r[k.removeprefix(pre)] = v
+            elif not pre and "." not in k and k not in r:
+                r[k] = v
+        if r.get("status") == "ok" and r.get("detector_status") not in (None, "ok"):
+            r["status"] = "failed"
+            r["reason"] = f"detector {detector or 'primary'} failed"
         faults = []
         for j in range(n_faults):
             if r.get(f"f{j}_surface") is None:
@@ -58,8 +73,17 @@ def scored_runs(df: pd.DataFrame) -> list[dict[str, Any]]:
                 f["declared_at_onset"] = "none"
             faults.append(f)
         r["faults"] = faults
+        r["overlaps"] = [
+            {k.removeprefix(f"o{j}_"): v for k, v in r.items() if k.startswith(f"o{j}_")}
+            for j in range(n_over) if r.get(f"o{j}_start_s") is not None]
         out.append(r)
     return out
+
+
+def detectors_in(df: pd.DataFrame) -> list[str]:
+    """The compared detectors' names in a runs.csv (its ``<name>.method`` columns)."""
+    return [c.removesuffix(".method") for c in df.columns
+            if c.endswith(".method") and c.count(".") == 1]
 
 
 def ramped_keys(spec) -> list[str]:
@@ -96,17 +120,103 @@ def tolerable_noise(df: pd.DataFrame, surface: str, threshold_db: float) -> dict
     return None
 
 
-def _fault_prefixes(df: pd.DataFrame) -> list[str]:
+def _fault_prefixes(df: pd.DataFrame, pre: str = "") -> list[str]:
     out = []
-    while f"f{len(out)}_surface" in df.columns:
+    while f"{pre}f{len(out)}_surface" in df.columns:
         out.append(f"f{len(out)}_")
     return out
+
+
+def comparison_row(name: str, method: str, scores: dict, us_per_step: float | None) -> dict:
+    """One detector's line of a sweep's comparison table (every figure from ``scores``, the
+    referee's :func:`score_sweep`)."""
+    allf = scores["surfaces"].get("all") or {}
+    delay = allf.get("delay_s") or {}
+    dual = scores.get("dual") or {}
+    return {"detector": name, "method": method,
+            "faults": allf.get("faults", 0),
+            "detection_rate": allf.get("detection_rate"),
+            "misisolation_rate": allf.get("misisolation_rate"),
+            "delay_p50_s": delay.get("p50"), "delay_p95_s": delay.get("p95"),
+            "false_alarms_per_hour": scores["false_alarms_per_hour"],
+            "false_alarm_time_fraction": scores["false_alarm_time_fraction"],
+            "dual_isolation_rate": dual.get("isolation_rate"),
+            "dual_delay_p50_s": (dual.get("delay_s") or {}).get("p50"),
+            "us_per_step": us_per_step, "ok_runs": scores["ok"]}
+
+
+def detector_comparison(df: pd.DataFrame, primary: str = "primary") -> dict[str, Any]:
+    """Every detector of a sweep scored by :func:`score_sweep`: ``{name: scores}`` and the
+    comparison table (a row each, the primary, named ``primary``, first)."""
+    names = [(primary, "")] + [(n, n) for n in detectors_in(df)]
+    out, table = {}, []
+    for name, key in names:
+        pre = f"{key}." if key else ""
+        scores = score_sweep(scored_runs(df, key))
+        method = next((str(m) for m in df.get(f"{pre}method", pd.Series(dtype=object)).dropna()),
+                      "?")
+        cost = pd.to_numeric(df.get(f"{pre}us_per_step", pd.Series(dtype=float)),
+                             errors="coerce").dropna()
+        us = float(cost.median()) if len(cost) else None
+        out[name] = {"method": method, "us_per_step_median": us, **scores}
+        table.append(comparison_row(name, method, scores, us))
+    return {"detectors": out, "comparison": table}
+
+
+def _groups(df: pd.DataFrame, keys: list[str], max_groups: int = 8) -> list[tuple[dict, Any]]:
+    """The runs grouped by their values of ``keys`` (a key with more than ``max_groups``
+    values, a ramp or a uniform draw, is cut into ``max_groups`` bins of equal count, each
+    named by its median)."""
+    cols, binned = {}, set()
+    for k in keys:
+        v = df[k]
+        if v.nunique(dropna=True) > max_groups:
+            cols[k] = pd.qcut(v.rank(method="first"), max_groups, labels=False)
+            binned.add(k)
+        else:
+            cols[k] = v
+    frame = pd.DataFrame(cols)
+    out = []
+    for _, idx in frame.groupby(list(cols), dropna=False, sort=True).groups.items():
+        sub = df.loc[idx]
+        out.append(({k: _value(sub[k].median() if k in binned else sub[k].iloc[0])
+                     for k in keys}, sub))
+    return out
+
+
+def tradeoff(df: pd.DataFrame, spec, base_config: dict | None) -> dict[str, list[dict]] | None:
+    """Per detector whose settings the sweep varies (``fdd.*`` the primary's,
+    ``compare.<i>.fdd.*`` a compared one's): its scores per value of those settings, the
+    points of a delay-against-false-alarm trade-off. None when no detector setting varies."""
+    base_config = base_config or {}
+    compare = base_config.get("compare") or []
+    owners = {"fdd.": ((base_config.get("fdd") or {}).get("name") or "primary", "")}
+    for i, c in enumerate(compare):
+        owners[f"compare.{i}.fdd."] = (c.get("name"), c.get("name"))
+    out: dict[str, list[dict]] = {}
+    for lead, (name, key) in owners.items():
+        keys = [k for k in spec.vary if k.startswith(lead) and k in df.columns]
+        if not keys:
+            continue
+        points = []
+        for values, sub in _groups(df, keys):
+            sc = score_sweep(scored_runs(sub, key))
+            row = comparison_row(name, "", sc, None)
+            points.append({"settings": {k.removeprefix(lead): v for k, v in values.items()},
+                           "runs": int(len(sub)),
+                           **{k: row[k] for k in ("detection_rate", "misisolation_rate",
+                                                  "delay_p50_s", "delay_p95_s",
+                                                  "false_alarms_per_hour")}})
+        out[name] = points
+    return out or None
 
 
 def summarise(spec, csv_path: Path, *, wall_s: float, sweep_file: str,
               extra: dict | None = None) -> dict:
     df = read_runs(csv_path)
     scores = score_sweep(scored_runs(df))
+    base_fdd = ((extra or {}).get("base_config") or {}).get("fdd") or {}
+    compared = detector_comparison(df, base_fdd.get("name") or "primary")
     noise = {}
     if any(v in df.columns for v in NOISE_KEYS.values()):
         for surf in MODE_SURFACES:
@@ -122,4 +232,6 @@ def summarise(spec, csv_path: Path, *, wall_s: float, sweep_file: str,
         **(extra or {}),
         **scores,
         "noise_study": noise or None,
+        **compared,
+        "tradeoff": tradeoff(df, spec, (extra or {}).get("base_config")),
     }

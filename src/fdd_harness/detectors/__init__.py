@@ -66,10 +66,24 @@ def config_from(fdd, noise) -> BankConfig:
     return replace(cfg, **extra)
 
 
+_WARM: set = set()
+
+
 def run_detector(method: str, record: Record, cfg: BankConfig,
                  params: np.ndarray) -> DetectorResult:
     """Run ``method`` with settings ``cfg`` over ``record`` (``params``: the onboard model's,
-    :func:`fdd_harness.model.default_params`)."""
+    :func:`fdd_harness.model.default_params`). The first call of a method in a process runs
+    it over the record's first samples first, so its reported cost (``wall_s``) is the
+    steady cost, not the loading of its compiled code."""
+    key = (method, len(cfg.modes))
+    if key not in _WARM and record.n > 3:
+        _WARM.add(key)
+        _run(method, Record(record.t_s[:3], record.meas[:3], record.cmd[:3], record.dt_s),
+             cfg, params)
+    return _run(method, record, cfg, params)
+
+
+def _run(method: str, record: Record, cfg: BankConfig, params: np.ndarray) -> DetectorResult:
     if method in ("mmae_ukf", "mmae_ekf"):
         from fdd_harness.detectors import mmae
 

@@ -20,13 +20,13 @@ from pathlib import Path
 import numpy as np
 
 from fdd_harness.autopilot import Targets
+from fdd_harness.detectors import Record, run_detector
 from fdd_harness.flight import fly
 from fdd_harness.model import default_params
 from fdd_harness.plant import Plant
 from fdd_harness.record import write_columns
 from fdd_harness.scenario import load_scenario
 from fdd_harness.sensors import NoiseStd
-from fdd_harness.detectors import Record, run_detector
 from fdd_harness.simulate import detector_configs, score, timeseries
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -6,6 +6,10 @@ Usage: .venv/bin/python scripts/measure_results.py [--no-scenarios] [--no-sweeps
                                                    [--sweeps NAME,NAME]
        .venv/bin/python scripts/measure_results.py --environment   (turbulence, wind and
                                                    manoeuvre sweeps, per condition)
+       .venv/bin/python scripts/measure_results.py --detectors [--out DIR] [--sweeps A,B]
+                                                   (every detector side by side: the
+                                                   compare_* sweeps, dual_fault, thresholds;
+                                                   with --out the sweep folders are kept)
 """
 
 from __future__ import annotations
@@ -198,7 +202,61 @@ def environment_tables(names=tuple(ENV_SWEEPS)) -> None:
                       f"{s['failed']} |", flush=True)
 
 
+DETECTOR_SWEEPS = ("compare_noise_aileron", "compare_noise_elevator", "compare_detection",
+                   "dual_fault", "thresholds")
+
+
+def _f(x, fmt="{:.2f}"):
+    return "-" if x is None else fmt.format(x)
+
+
+def detector_tables(names=DETECTOR_SWEEPS, keep: Path | None = None) -> None:
+    """Every detector of each sweep, a row each (the sweep summary's comparison table, every
+    figure from the scoring contract), and the trade-off points of swept thresholds."""
+    print()
+    print("| sweep | detector (method) | faults (ok runs) | detection | misisolation | "
+          "delay p50 / p95 (s) | false alarms per hour | false-alarm time | both faulty: "
+          "isolated (delay p50 s) | us per step |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    tradeoffs = {}
+    for name in names:
+        with tempfile.TemporaryDirectory() as tmp:
+            out = (keep / name) if keep else Path(tmp) / "out"
+            s = run_sweep(ROOT / "scenarios" / "sweeps" / f"{name}.yaml", out)
+        for r in s["comparison"]:
+            dual = "-" if r["dual_isolation_rate"] is None else \
+                f"{_pct(r['dual_isolation_rate'])} ({_f(r['dual_delay_p50_s'])})"
+            frac = r["false_alarm_time_fraction"]
+            print(f"| {name} | {r['detector']} ({r['method']}) | {r['faults']} "
+                  f"({r['ok_runs']}) | {_pct(r['detection_rate'])} | "
+                  f"{_pct(r['misisolation_rate'])} | {_f(r['delay_p50_s'])} / "
+                  f"{_f(r['delay_p95_s'])} | {_f(r['false_alarms_per_hour'], '{:.1f}')} | "
+                  f"{'-' if frac is None else f'{100 * frac:.2f} %'} | {dual} | "
+                  f"{_f(r['us_per_step'], '{:.1f}')} |", flush=True)
+        if s.get("tradeoff"):
+            tradeoffs[name] = s["tradeoff"]
+    for name, tr in tradeoffs.items():
+        print()
+        print(f"Trade-off ({name}): each detector's threshold, its delay and false alarms")
+        print()
+        print("| detector | setting | runs | detection | delay p50 / p95 (s) | "
+              "false alarms per hour |")
+        print("|---|---|---|---|---|---|")
+        for det, points in tr.items():
+            for p in points:
+                k, v = next(iter(p["settings"].items()))
+                print(f"| {det} | {k} = {v:g} | {p['runs']} | {_pct(p['detection_rate'])} | "
+                      f"{_f(p['delay_p50_s'])} / {_f(p['delay_p95_s'])} | "
+                      f"{_f(p['false_alarms_per_hour'], '{:.1f}')} |", flush=True)
+
+
 if __name__ == "__main__":
+    if "--detectors" in sys.argv:
+        keep = Path(sys.argv[sys.argv.index("--out") + 1]) if "--out" in sys.argv else None
+        only = sys.argv[sys.argv.index("--sweeps") + 1].split(",") if "--sweeps" in sys.argv \
+            else DETECTOR_SWEEPS
+        detector_tables(only, keep)
+        raise SystemExit(0)
     if "--environment" in sys.argv:
         environment_tables()
         raise SystemExit(0)

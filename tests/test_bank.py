@@ -16,9 +16,11 @@ PARAMS = ModelParams.load().vector()
 DT = 0.01
 
 
-def own_model_flight(n, aileron_offset_rad=0.0, start=100, seed=0, noise=0.02):
+def own_model_flight(n, aileron_offset_rad=0.0, start=100, seed=0, noise=0.02,
+                     elevator_offset_rad=0.0, elevator_start=None):
     """Data from the estimator's own model: gentle commanded manoeuvres, the aileron
-    optionally stuck ``aileron_offset_rad`` off its command from step ``start``."""
+    optionally stuck ``aileron_offset_rad`` off its command from step ``start``, the elevator
+    ``elevator_offset_rad`` off its command from ``elevator_start``."""
     rng = np.random.default_rng(seed)
     x = np.array([29.978, 0.0, 1.135, 0.0, 0.0, 0.0, 0.0, 0.0379])
     de_trim = 0.0315
@@ -38,6 +40,8 @@ def own_model_flight(n, aileron_offset_rad=0.0, start=100, seed=0, noise=0.02):
             if stuck is None:  # stuck 3 deg off the command it had at onset
                 stuck = cmd[start - 1, 0] + aileron_offset_rad
             actual[0] = stuck
+        if elevator_offset_rad and k >= elevator_start:
+            actual[1] = cmd[elevator_start - 1, 1] + elevator_offset_rad
         x = f(x, actual, PARAMS, DT)
         cmd[k] = c
         meas[k] = x + std * rng.standard_normal(8)

@@ -15,6 +15,7 @@ from fdd_harness.scoring import (
     declaration_spans,
     mode_name,
     mode_surfaces,
+    overlap_windows,
     score_run,
     score_sweep,
     true_modes,
@@ -317,3 +318,33 @@ def test_the_last_sample_alone_is_no_span():
     s = run(declared(("aileron", 100, 101)), [])
     assert s["false_alarms"] == [] and s["declarations"] == []
     assert s["false_alarm_count"] == 0
+
+
+def test_both_surfaces_faulty_at_once():
+    ail = Fault("aileron", "lock_in_place", 30.0, 60.0, position_rad=0.05)
+    elev = Fault("elevator", "floating", 45.0, 75.0, amplitude_rad=0.1)
+    assert overlap_windows([ail, elev]) == [(45.0, 60.0)]
+    assert overlap_windows([ail, ELEV]) == []  # [30, 60] and [60, 70] only touch
+    d = declared(("aileron", 30.5, 46.0), ("aileron+elevator", 46.0, 61.0),
+                 ("elevator", 61.0, 75.5))
+    s = run(d, [ail, elev])
+    assert s["false_alarm_count"] == 0
+    (o,) = s["overlaps"]
+    assert o == {"start_s": 45.0, "end_s": 60.0, "reached": True, "isolated": True,
+                 "delay_s": 1.0, "declared_at_onset": "aileron", "coverage": 0.933333}
+    fa, fe = s["faults"]
+    assert fa["isolated_as"] == "aileron" and fa["delay_s"] == 0.5
+    assert fe["isolated_as"] == "aileron+elevator" and fe["detection_delay_s"] == 1.0
+    assert not fe["misisolated"] and fe["declared_at_onset"] == "aileron"
+    # both declared while only the aileron is faulty: a false alarm, and no isolation
+    d2 = declared(("aileron+elevator", 31.0, 44.0), ("aileron", 44.0, 61.0))
+    s2 = run(d2, [ail, elev])
+    assert s2["false_alarm_count"] == 1 and s2["false_alarms"][0]["end_s"] == 44.0
+    assert s2["overlaps"][0]["isolated"] is False and s2["overlaps"][0]["coverage"] == 0.0
+    sw = score_sweep([{"run": 0, "seed": 0, "status": "ok", **s},
+                      {"run": 1, "seed": 1, "status": "ok", **s2}])
+    assert sw["dual"]["windows"] == 2 and sw["dual"]["isolation_rate"] == 0.5
+    assert sw["dual"]["delay_s"]["p50"] == 1.0
+    assert run(declared(), [AIL])["overlaps"] == []
+    assert score_sweep([{"run": 0, "seed": 0, "status": "ok", **run(declared(), [AIL])}]
+                       )["dual"] is None

@@ -10,6 +10,7 @@ import yaml
 
 from fdd_harness.plant import Plant
 from fdd_harness.scenario import ScenarioError, config_sha256, validate_mapping
+from fdd_harness.scoring import declaration_spans
 from fdd_harness.simulate import detector_configs, run_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -48,7 +49,11 @@ def test_every_setting_changes_the_config():
                                      "start_s": 1, "end_s": 2, "position_deg": 1}]},
                 {**base, "report": {"clear_grace_s": 1.0}},
                 {**base, "autopilot": {"targets": {"roll_deg": 5}}},
-                {**base, "seed": 1}]
+                {**base, "seed": 1},
+                {**base, "fdd": {"method": "imm"}},
+                {**base, "fdd": {"modes": ["none", "aileron", "elevator",
+                                           "aileron+elevator"]}},
+                {**base, "compare": [{"name": "c", "fdd": {"method": "residual_chi2"}}]}]
     hashes = {config_sha256(validate_mapping(v, "t").effective()) for v in variants}
     assert len(hashes) == len(variants)
     scn = validate_mapping(base, "t")
@@ -144,3 +149,36 @@ def test_rudder_fault_and_a_fault_never_reached(plant):
     s = run_scenario(validate_mapping(lost, "t"), plant=plant).summary
     assert s["status"] == "failed"
     assert s["faults"][1]["reached"] is False and "detected" not in s["faults"][1]
+
+
+def test_compared_detectors_are_scored_on_the_same_flight(plant):
+    data = scenario("paper_lip")
+    data.update(duration_s=40, faults=[{"surface": "aileron", "kind": "lock_in_place",
+                                        "start_s": 15, "end_s": 25, "position_deg": 3}],
+                compare=[{"name": "paper", "fdd": {"preset": "paper"}},
+                         {"name": "chi2", "fdd": {"method": "residual_chi2"}},
+                         {"name": "dual", "fdd": {"modes": ["none", "aileron", "elevator",
+                                                            "aileron+elevator"]}}])
+    out = run_scenario(validate_mapping(data, "t"), plant=Plant())
+    s, frame = out.summary, out.frame
+    assert list(s["detectors"]) == ["primary", "paper", "chi2", "dual"]
+    prim = s["detectors"]["primary"]
+    assert prim["faults"] == s["faults"] and prim["false_alarms"] == s["false_alarms"]
+    for name, det in s["detectors"].items():
+        assert det["status"] == "ok" and det["steps_per_s"] > 0 and det["wall_s"] > 0
+        assert det["faults"][0]["detected"], name
+        if name != "primary":  # the CSV column is what was scored
+            spans = declaration_spans(frame["t_s"], frame[f"declared_mode_{name}"])
+            assert [sp.as_dict() for sp in spans if sp.mode != "none"] == det["declarations"]
+            assert {d["mode"] for d in det["declarations"]} <= set(det["modes"]) - {"none"}
+    assert s["detectors"]["chi2"]["method"] == "residual_chi2"
+    assert s["detectors"]["chi2"]["settings"]["chi2_threshold"] > 0
+    assert s["detectors"]["dual"]["modes"][-1] == "aileron+elevator"
+    assert "repairs_ukf3_aileron_elevator" not in frame  # the primary's filters only
+    assert "declared_mode_primary" not in frame
+    assert s["config"]["compare"][1]["fdd"]["chi2_window_samples"] == 50
+    # the primary's outputs do not depend on what is compared beside it (fresh plants: a
+    # plant trimmed again after a flight trims to within 1e-12 of a fresh one, not to it)
+    alone = run_scenario(validate_mapping({**data, "compare": []}, "t"), plant=Plant())
+    assert alone.summary["faults"] == s["faults"]
+    np.testing.assert_array_equal(alone.frame["p_raw_aileron"], frame["p_raw_aileron"])

@@ -36,7 +36,8 @@ def sweep_file(tmp_path, runs=6, **extra):
 
 
 def rows(out):
-    return pd.read_csv(out / "runs.csv").drop(columns=TIMING)
+    df = pd.read_csv(out / "runs.csv")
+    return df.drop(columns=[c for c in df.columns if c in TIMING or c.endswith("us_per_step")])
 
 
 @pytest.fixture(scope="module")
@@ -286,3 +287,41 @@ def test_a_sweep_whose_runs_all_fail_still_reports(tmp_path):
     assert s["failed"] == 2 and s["ok"] == 0 and s["surfaces"] == {}
     assert s["false_alarms_per_hour"] is None
     assert len(list((tmp_path / "out" / "plots").iterdir())) == 3
+
+
+def test_a_sweep_runs_every_detector_and_compares_them(tmp_path):
+    base = yaml.safe_load((ROOT / "scenarios" / "paper_floating_aileron.yaml").read_text())
+    base.update(duration_s=40, faults=[{"surface": "aileron", "kind": "lock_in_place",
+                                        "start_s": 15, "end_s": 25, "position_deg": 3}],
+                compare=[{"name": "chi2", "fdd": {"method": "residual_chi2"}},
+                         {"name": "surf", "fdd": {"method": "surface_estimate"}}])
+    (tmp_path / "base.yaml").write_text(yaml.safe_dump(base))
+    spec = {"name": "cmp", "base": "base.yaml", "runs": 4, "seed": 2,
+            "vary": {"fdd.ratio_threshold": {"choice": [5, 50]},
+                     "compare.0.fdd.chi2_false_alarm_probability": {"choice": [1e-2, 1e-5]}}}
+    f = tmp_path / "sweep.yaml"
+    f.write_text(yaml.safe_dump(spec))
+    s = run_sweep(f, tmp_path / "out", workers=2)
+    df = pd.read_csv(tmp_path / "out" / "runs.csv")
+    for name in ("", "chi2.", "surf."):
+        for col in ("method", "f0_detected", "f0_detection_delay_s", "false_alarm_count",
+                    "us_per_step"):
+            assert f"{name}{col}" in df.columns
+    assert set(df["chi2.method"]) == {"residual_chi2"} and set(df["method"]) == {"mmae_ukf"}
+    table = {r["detector"]: r for r in s["comparison"]}
+    assert list(table) == ["primary", "chi2", "surf"]
+    assert table["primary"]["detection_rate"] == s["surfaces"]["all"]["detection_rate"]
+    assert table["primary"]["false_alarms_per_hour"] == s["false_alarms_per_hour"]
+    for name, key in (("chi2", "chi2."), ("surf", "surf.")):
+        det = df[f"{key}f0_detected"].astype(str).eq("True")
+        assert table[name]["detection_rate"] == pytest.approx(det.mean())
+        assert table[name]["us_per_step"] > 0
+    assert set(s["tradeoff"]) == {"primary", "chi2"}  # whose settings the sweep varies
+    for name, key, lead in (("primary", "ratio_threshold", "fdd."),
+                            ("chi2", "chi2_false_alarm_probability", "compare.0.fdd.")):
+        pts = s["tradeoff"][name]
+        assert sorted(p["settings"][key] for p in pts) == sorted(set(df[lead + key]))
+        assert sum(p["runs"] for p in pts) == 4
+    plots = tmp_path / "out" / "plots"
+    assert (plots / "comparison.png").stat().st_size > 0
+    assert (plots / "tradeoff.png").stat().st_size > 0

@@ -165,8 +165,35 @@ def _cmd_run(args: argparse.Namespace) -> int:
         agree = "n/a" if s["agreement"] is None else f"{100 * s['agreement']:.1f} %"
         print(f"  false alarms: {s['false_alarm_count']} ({s['false_alarm_time_s']:.2f} s of "
               f"{s['flown_s']:.1f} s flown); agreement with the true mode {agree}")
+    dets = s.get("detectors") or {}
+    if len(dets) > 1:
+        print("  detectors (same flight, same scoring):")
+        for name, d in dets.items():
+            print(f"    {_detector_line(name, d)}")
     print(f"report: {out.resolve()}")
     return EXIT_OK if outcome.ok else EXIT_FAILED_RUN
+
+
+def _detector_line(name: str, d: dict) -> str:
+    """One detector of a run in a line: per fault its first declaration and delay, false
+    alarms, cost."""
+    if d.get("status") != "ok":
+        return f"{name} ({d['method']}): failed ({d.get('reason', '')})"
+    parts = []
+    for f in d.get("faults", []):
+        if not f.get("reached"):
+            continue
+        first = f.get("first_declaration")
+        parts.append(f"{f['surface']}: " + (f"{first['mode']} +{f['delay_s']:.2f} s"
+                                            if first and f.get("delay_s") is not None
+                                            else "missed"))
+    for o in d.get("overlaps", []):
+        if o.get("reached"):
+            parts.append("both: " + (f"+{o['delay_s']:.2f} s" if o["isolated"] else "missed"))
+    sps = d.get("us_per_step")
+    cost = f", {sps:.1f} us/step" if sps is not None else ""
+    return (f"{name} ({d['method']}): {'; '.join(parts) or 'no fault'}; false alarms "
+            f"{d['false_alarm_count']}{cost}")
 
 
 def _fault_verdict(f: dict) -> str:

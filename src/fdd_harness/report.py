@@ -17,12 +17,13 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from fdd_harness.classifier import MODES  # noqa: E402
+from fdd_harness.detectors.base import ALL_MODES  # noqa: E402
 from fdd_harness.model import STATE_NAMES  # noqa: E402
 from fdd_harness.record import atomic_write  # noqa: E402
 from fdd_harness.scoring import SURFACE_MODE, mode_surfaces  # noqa: E402
 
-COLORS = {"none": "tab:green", "aileron": "tab:blue", "elevator": "tab:red"}
+COLORS = {"none": "tab:green", "aileron": "tab:blue", "elevator": "tab:red",
+          "aileron+elevator": "tab:brown"}
 DECLARED_COLORS = {"aileron": "tab:purple", "elevator": "tab:orange",
                    "aileron+elevator": "tab:brown"}
 FAULT_SHADE = {"color": "0.55", "alpha": 0.18, "lw": 0}
@@ -84,9 +85,13 @@ def _dedupe_legend(ax, sources=None):
         ax.legend(seen.values(), seen.keys(), **_LEGEND)
 
 
-RUN_COLUMNS = ("t_s", "declared_mode", "decision_ratio", *(
-    f"{s}_{w}_deg" for s in ("aileron", "elevator") for w in ("cmd", "true", "est")), *(
-    f"p_{st}_{m}" for st in ("raw", "filtered", "decided") for m in MODES))
+RUN_COLUMNS = ("t_s", "declared_mode", *(
+    f"{s}_{w}_deg" for s in ("aileron", "elevator") for w in ("cmd", "true")))
+
+
+def prob_modes(df: pd.DataFrame) -> list[str]:
+    """The modes whose probabilities a run's CSV holds (none for a detector without them)."""
+    return [m for m in ALL_MODES if f"p_filtered_{m}" in df.columns]
 
 
 def check_run_files(out_dir: str | Path) -> None:
@@ -103,10 +108,13 @@ def check_run_files(out_dir: str | Path) -> None:
     t = pd.to_numeric(df["t_s"], errors="coerce").to_numpy(float)
     if len(t) < 2 or not np.all(np.isfinite(t)) or not np.all(np.diff(t) > 0):
         raise ValueError("timeseries.csv: t_s is not an increasing series of times")
-    bad = sorted(set(df["declared_mode"].astype(str)) - set(MODES) - {"aileron+elevator"})
-    if bad:
-        raise ValueError(f"timeseries.csv: declared_mode holds {bad[:3]}")
-    for c in RUN_COLUMNS[2:]:
+    for col in [c for c in df.columns if c == "declared_mode" or c.startswith("declared_mode_")]:
+        bad = sorted(set(df[col].astype(str)) - set(ALL_MODES))
+        if bad:
+            raise ValueError(f"timeseries.csv: {col} holds {bad[:3]}")
+    numeric = [*RUN_COLUMNS[2:], *(f"p_{st}_{m}" for st in ("raw", "filtered", "decided")
+                                   for m in prob_modes(df))]
+    for c in numeric:
         if pd.to_numeric(df[c], errors="coerce").isna().all():
             raise ValueError(f"timeseries.csv: column {c} holds no numbers")
 
@@ -119,7 +127,6 @@ def run_plots(out_dir: str | Path) -> list[Path]:
     faults = summary.get("faults", [])
     fdd = (summary.get("config") or {}).get("fdd", {})
     t = df["t_s"].to_numpy()
-    decl = df["declared_mode"].astype(str).to_numpy()
     plots = out_dir / "plots"
     written = []
     head = _head(summary)
@@ -140,10 +147,27 @@ def run_plots(out_dir: str | Path) -> list[Path]:
     save_figure(fig, plots / "surfaces.png")
     written.append(plots / "surfaces.png")
 
+    modes = prob_modes(df)
+    if modes:
+        written.append(_probabilities(df, summary, faults, fdd, modes, plots))
+    others = [c for c in df.columns if c.startswith("declared_mode_")]
+    if others:
+        written.append(_detectors(df, summary, faults, others, plots / "detectors.png"))
+    written.append(_states(df, summary, faults, plots / "states.png"))
+    zoomed = [f for f in faults if f.get("reached")]
+    if zoomed:
+        written.append(_onsets(df, summary, zoomed, plots / "onsets.png"))
+    return written
+
+
+def _probabilities(df, summary, faults, fdd, modes, plots: Path) -> Path:
+    t = df["t_s"].to_numpy()
+    decl = df["declared_mode"].astype(str).to_numpy()
+    head = _head(summary)
     fig, axes = plt.subplots(4, 1, figsize=(11, 9), sharex=True)
     for ax, stage in zip(axes[:3], ("raw", "filtered", "decided"), strict=True):
         _mark_faults(ax, faults, label=stage == "raw")
-        for mode in MODES:
+        for mode in modes:
             ax.plot(t, df[f"p_{stage}_{mode}"], color=COLORS[mode], lw=1.0, label=f"P {mode}")
         ax.set_ylabel(f"{stage} P")
         ax.set_ylim(-0.05, 1.05)
@@ -170,8 +194,41 @@ def run_plots(out_dir: str | Path) -> list[Path]:
     axes[0].set_title(f"{head}: mode probabilities (raw, moving average, decided) and the "
                       "decision ratio", fontsize=10)
     save_figure(fig, plots / "probabilities.png")
-    written.append(plots / "probabilities.png")
+    return plots / "probabilities.png"
 
+
+def _detectors(df, summary, faults, columns: list[str], path: Path) -> Path:
+    """A strip per detector (the primary first): its declared mode over time, against the
+    true mode, fault windows shaded."""
+    t = df["t_s"].to_numpy()
+    cols = ["declared_mode", *columns]
+    names = [(summary.get("config") or {}).get("fdd", {}).get("name") or "primary",
+             *(c.removeprefix("declared_mode_") for c in columns)]
+    fig, axes = plt.subplots(len(cols) + 1, 1, figsize=(11, 1.0 + 0.75 * (len(cols) + 1)),
+                             sharex=True)
+    truth = df["true_mode"].astype(str).to_numpy() if "true_mode" in df else None
+    bare = [{**f, "detected": False} for f in faults]  # onsets only: delays differ
+    for ax, col, name in zip(axes[1:], cols, names, strict=True):
+        _mark_faults(ax, faults if col == "declared_mode" else bare, label=False)
+        _fill_declared(ax, t, df[col].astype(str).to_numpy())
+        ax.set_yticks([])
+        ax.set_ylabel(name, rotation=0, ha="right", va="center", fontsize=8)
+    if truth is not None:
+        _fill_declared(axes[0], t, truth)
+    _mark_faults(axes[0], bare)
+    axes[0].set_yticks([])
+    axes[0].set_ylabel("true mode", rotation=0, ha="right", va="center", fontsize=8)
+    _dedupe_legend(axes[0], axes)
+    axes[-1].set_xlabel("time (s)")
+    axes[0].set_title(f"{_head(summary)}: declared modes of every detector (same flight)",
+                      fontsize=10)
+    save_figure(fig, path)
+    return path
+
+
+def _states(df, summary, faults, path: Path) -> Path:
+    t = df["t_s"].to_numpy()
+    head = _head(summary)
     fig, axes = plt.subplots(4, 2, figsize=(13, 9), sharex=True)
     for ax, name in zip(axes.T.ravel(), STATE_NAMES, strict=True):
         scale = 1.0 if name.endswith("mps") else 180 / np.pi
@@ -188,13 +245,8 @@ def run_plots(out_dir: str | Path) -> list[Path]:
     for ax in axes[-1]:
         ax.set_xlabel("time (s)")
     fig.suptitle(f"{head}: true, measured and fused states (fault windows shaded)")
-    save_figure(fig, plots / "states.png")
-    written.append(plots / "states.png")
-
-    zoomed = [f for f in faults if f.get("reached")]
-    if zoomed:
-        written.append(_onsets(df, summary, zoomed, plots / "onsets.png"))
-    return written
+    save_figure(fig, path)
+    return path
 
 
 def _onsets(df: pd.DataFrame, summary: dict, faults: list[dict], path: Path) -> Path:
@@ -214,7 +266,7 @@ def _onsets(df: pd.DataFrame, summary: dict, faults: list[dict], path: Path) -> 
         a1.plot(t[w], df.loc[w, f"{surf}_est_deg"], color=COLORS[surf], ls="--", lw=1.0,
                 label=f"estimate ({surf} filter)")
         a1.set_ylabel(f"{surf} (deg)")
-        for mname in MODES:
+        for mname in prob_modes(df):
             a2.plot(t[w], df.loc[w, f"p_filtered_{mname}"], color=COLORS[mname], lw=1.0,
                     label=f"P {mname} (filtered)")
         _fill_declared(a2, t[w], decl[w])

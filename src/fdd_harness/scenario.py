@@ -264,8 +264,9 @@ class AssumedNoiseCfg(_Strict):
 
 
 class FddCfg(_Strict):
-    """The bank's settings. ``preset`` fills ``use_alpha_term`` and ``cross_feed``; fields
-    given beside it override it. Other defaults are :class:`fdd_harness.detectors.mmae.BankConfig`'s."""
+    """A detector's settings. ``preset`` fills ``use_alpha_term`` and ``cross_feed``; fields
+    given beside it override it. Other defaults are
+    :class:`fdd_harness.detectors.mmae.BankConfig`'s."""
 
     preset: Literal["paper", "robust"] = DEFAULT_PRESET
     #: the detector's name in ``summary.json``'s ``detectors`` and the CSV (the primary's
@@ -275,12 +276,13 @@ class FddCfg(_Strict):
     method: Literal[METHODS] = "mmae_ukf"  # type: ignore[valid-type]
     #: the hypotheses: the three single modes, optionally ``aileron+elevator`` (a fourth
     #: filter with both surfaces as states)
-    modes: list[str] = Field(list(THREE_MODES), min_length=3, max_length=4)
+    modes: list[str] = Field(list(THREE_MODES), min_length=1, max_length=4)
     #: imm: probability per step of switching from a mode to each other one
     switch_probability: float | None = Field(None, gt=0, lt=0.5)
     #: residual_chi2: false-alarm probability per sample of the windowed test, window
     chi2_false_alarm_probability: float | None = Field(None, gt=0, lt=0.5)
     chi2_window_samples: int | None = Field(None, ge=1, le=MAX_WINDOW_SAMPLES)
+    chi2_dual_ratio: float | None = Field(None, ge=0, le=1)
     #: surface_estimate: the k-sigma test and the smallest offset that counts
     surface_k_sigma: float | None = Field(None, gt=0, le=100)
     surface_min_offset_deg: float | None = Field(None, ge=0, le=30)

@@ -177,8 +177,8 @@ def _groups(df: pd.DataFrame, keys: list[str], max_groups: int = 8) -> list[tupl
             cols[k] = v
     frame = pd.DataFrame(cols)
     out = []
-    for _, idx in frame.groupby(list(cols), dropna=False, sort=True).groups.items():
-        sub = df.loc[idx]
+    for _, part in frame.groupby(list(cols), dropna=False, sort=True):
+        sub = df.loc[part.index]
         out.append(({k: _value(sub[k].median() if k in binned else sub[k].iloc[0])
                      for k in keys}, sub))
     return out

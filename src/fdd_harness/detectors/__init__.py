@@ -30,6 +30,7 @@ METHODS = ("mmae_ukf", "mmae_ekf", "imm", "residual_chi2", "surface_estimate")
 METHOD_FIELDS = {"switch_probability": ("imm",),
                  "chi2_false_alarm_probability": ("residual_chi2",),
                  "chi2_window_samples": ("residual_chi2",),
+                 "chi2_dual_ratio": ("residual_chi2",),
                  "surface_k_sigma": ("surface_estimate",),
                  "surface_min_offset_deg": ("surface_estimate",)}
 PRIMARY_NAME = "primary"

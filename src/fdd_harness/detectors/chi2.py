@@ -9,9 +9,12 @@ Isolation, from the channels that carry the excess: the innovations of the roll-
 ``(v, p, r, phi)`` and of the pitch group ``(u, w, q, theta)``, each channel normalised by its
 own variance (``r_i^2 / S_ii``, mean 1 whatever the correlations), summed over the window:
 ``G_g``, expected ``4 W``. When ``D_k`` is over its threshold, a group whose ``G_g`` is over
-``chi2.ppf(1 - a, 4 W)`` names its surface (roll-yaw: aileron, pitch: elevator); both over it
-name ``aileron+elevator`` when that mode is listed; else (or when neither is over its own)
-the group with the larger excess ``G_g / (4 W)`` names the mode. The named mode must then
+``chi2.ppf(1 - a, 4 W)`` names its surface (roll-yaw: aileron, pitch: elevator). Both over it
+name ``aileron+elevator`` (when that mode is listed) only if the weaker group's excess
+``G_g / (4 W)`` is at least ``chi2_dual_ratio`` of the stronger's: a stuck aileron also
+disturbs pitch through the coupled motion (in the own-model test, 0.3 % of the roll-yaw
+excess; a 2 deg elevator lock beside it, 4 %). Otherwise (or when neither group is over its
+own threshold) the group with the larger excess names the mode. The named mode must then
 stand for ``confirm_samples`` samples running (the same confirmation as the bank's).
 """
 
@@ -53,8 +56,8 @@ def window_sum(hist, k, value):
 
 @numba.njit(cache=True)
 def chi2_chunk(k0, k1, meas, cmd, prm, dt, x, P, Q, R, wm0, wc0, wi, csq, thr_total,
-               thr_group, four_modes, confirm_n, hist, run, roll_yaw, pitch, states, stat,
-               g_lat, g_lon, declared, repairs):
+               thr_group, four_modes, dual_ratio, confirm_n, hist, run, roll_yaw, pitch,
+               states, stat, g_lat, g_lon, declared, repairs):
     """Steps ``k0 <= k < k1``, resumable: ``x``, ``P`` the filter, ``hist`` (3, W) the
     windows of the total and the two group statistics, ``run`` the confirmation."""
     sig = np.empty((2 * NMAX + 1, NMAX))
@@ -87,13 +90,15 @@ def chi2_chunk(k0, k1, meas, cmd, prm, dt, x, P, Q, R, wm0, wc0, wi, csq, thr_to
         if stat[k] > thr_total:
             over_lat = g_lat[k] > thr_group
             over_lon = g_lon[k] > thr_group
-            if over_lat and over_lon and four_modes:
+            lo = min(g_lat[k], g_lon[k])
+            hi = max(g_lat[k], g_lon[k])
+            if over_lat and over_lon and four_modes and lo >= dual_ratio * hi:
                 cur = 3
             elif over_lat and not over_lon:
                 cur = 1
             elif over_lon and not over_lat:
                 cur = 2
-            else:
+            else:  # both over (not dual) or neither: the larger excess
                 cur = 1 if g_lat[k] >= g_lon[k] else 2
         declared[k] = confirm_step(cur, run, confirm_n)
     return 0
@@ -129,8 +134,8 @@ def detect(record: Record, cfg: BankConfig, params: np.ndarray,
     for k0 in range(1, n, chunk_steps):
         status = chi2_chunk(k0, min(n, k0 + chunk_steps), z, c, params, float(record.dt_s), x,
                             P, Q, R, wm0[0], wc0[0], wi[0], csq[0], thr_total, thr_group,
-                            four, cfg.confirm_samples, hist, run, ROLL_YAW, PITCH, states,
-                            stat, g_lat, g_lon, declared, repairs)
+                            four, cfg.chi2_dual_ratio, cfg.confirm_samples, hist, run,
+                            ROLL_YAW, PITCH, states, stat, g_lat, g_lon, declared, repairs)
         if status:
             break
     modes = ("none", "aileron", "elevator") + (("aileron+elevator",) if four else ())

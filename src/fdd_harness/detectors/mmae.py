@@ -106,6 +106,7 @@ class BankConfig:
     # innovations (false-alarm probability per sample, window in samples)
     chi2_false_alarm_probability: float = 1e-4
     chi2_window_samples: int = 50
+    chi2_dual_ratio: float = 0.02  # both groups over: dual if the weaker has this share
     # surface_estimate: a surface is faulty when its estimate departs from its modelled
     # position by more than k standard deviations and at least the minimum offset
     surface_k_sigma: float = 4.0

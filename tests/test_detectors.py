@@ -1,0 +1,339 @@
+"""The detectors, each against a reference: the EKF step against filterpy's
+ExtendedKalmanFilter, the IMM mixing against filterpy's IMMEstimator on a linear two-mode
+system, the chi-square threshold's false-alarm probability on pure noise, the surface
+estimator on a fixed offset, the four-mode bank against the three-mode bank; and end to end,
+every detector on a 3 deg aileron lock in the onboard model's own data."""
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from filterpy.kalman import ExtendedKalmanFilter, IMMEstimator, KalmanFilter
+
+from fdd_harness.detectors import METHODS, Record, config_from, kernels, run_detector
+from fdd_harness.detectors import chi2 as chi2_mod
+from fdd_harness.detectors.imm import mix, run_imm, transition_matrix
+from fdd_harness.detectors.inputs import model_inputs
+from fdd_harness.detectors.mmae import BankConfig, hypothesis_step, initial_states, run_bank
+from fdd_harness.scenario import FddCfg, validate_mapping
+from fdd_harness.sensors import NoiseStd
+from test_bank import PARAMS, own_model_flight
+
+DT = 0.01
+M = 8
+FOUR = ("none", "aileron", "elevator", "aileron+elevator")
+
+
+def robust(**kw) -> BankConfig:
+    """The robust preset's settings (what scenarios get by default), with changes."""
+    cfg = config_from(FddCfg.model_validate({"preset": "robust", "air_relative": False,
+                                             "turbulence_q_velocity_per_mps": 0.0,
+                                             "turbulence_q_rate_per_m": 0.0}),
+                      NoiseStd(0.02, 0.02, 0.02))
+    return replace(cfg, **kw)
+
+
+def record(meas, cmd) -> Record:
+    return Record(np.round(np.arange(len(meas)) * DT, 6), meas, cmd, DT)
+
+
+# -- EKF ---------------------------------------------------------------------------------------
+
+def _jac(x, kind, c, oa, oe):
+    n = len(x)
+    F = np.zeros((kernels.NMAX, kernels.NMAX))
+    fx = np.zeros(kernels.NMAX)
+    scratch = [np.zeros(kernels.NMAX) for _ in range(5)]
+    xx = np.zeros(kernels.NMAX)
+    xx[:n] = x
+    kernels.jacobian(xx, n, kind, c, oa, oe, PARAMS, DT, scratch[0], fx, F, *scratch[1:])
+    return F[:n, :n], fx[:n]
+
+
+@pytest.mark.parametrize("kind", [0, 1, 2, 3])
+def test_ekf_jacobian_matches_a_richardson_difference_of_the_model(kind):
+    meas, cmd = own_model_flight(50, seed=1)
+    c = model_inputs(meas, cmd, BankConfig(), DT)[20]
+    n = kernels.KIND_DIMS[kind]
+    x = np.r_[meas[20], [cmd[20, 0], cmd[20, 1]][: n - M] if kind != 2 else [cmd[20, 1]]]
+    F, fx = _jac(x, kind, c, 0.01, 0.03)
+
+    def f(s):
+        return hypothesis_step(s, kind, c, 0.01, 0.03, PARAMS, DT)
+
+    np.testing.assert_allclose(fx, f(x), rtol=0, atol=1e-14)
+    ref = np.zeros((n, n))
+    for j in range(n):  # Richardson extrapolation of central differences: O(h^4)
+        h = 1e-3 * max(1.0, abs(x[j]))
+        e = np.zeros(n)
+        e[j] = 1.0
+        d1 = (f(x + h * e) - f(x - h * e)) / (2 * h)
+        d2 = (f(x + h / 2 * e) - f(x - h / 2 * e)) / h
+        ref[:, j] = (4 * d2 - d1) / 3
+    np.testing.assert_allclose(F, ref, rtol=0, atol=1e-8)
+    assert np.abs(F - np.eye(n)).max() > 1e-3  # the model does move the state
+
+
+def test_ekf_step_equals_filterpy_extended_kalman_filter():
+    meas, cmd = own_model_flight(300, aileron_offset_rad=math.radians(3.0), start=100)
+    cfg = BankConfig(use_alpha_term=True, cross_feed_estimates=False)
+    c = model_inputs(meas, cmd, cfg, DT)
+    kind, n = 1, M + 1
+    Q, R = cfg.Q()[1, :n, :n], cfg.R()
+    x = initial_states(meas, cmd)[1, :n].copy()
+    P = cfg.P0()[1, :n, :n].copy()
+
+    ref = ExtendedKalmanFilter(n, M)
+    ref.x, ref.P, ref.Q, ref.R = x.copy(), P.copy(), Q.copy(), R.copy()
+    xs = np.zeros(kernels.NMAX)
+    xs[:n] = x
+    Ps = np.zeros((kernels.NMAX, kernels.NMAX))
+    Ps[:n, :n] = P
+    sig = np.zeros((2 * kernels.NMAX + 1, kernels.NMAX))
+    prop = np.zeros_like(sig)
+    L, work = np.zeros((kernels.NMAX, kernels.NMAX)), np.zeros((kernels.NMAX, kernels.NMAX))
+    xdot, res, S, ll = np.zeros(kernels.NMAX), np.zeros(M), np.zeros((M, M)), np.zeros(3)
+    H = np.eye(M, n)
+    for k in range(1, len(meas)):
+        oe = c[k, 1]
+        F, fx = _jac(ref.x, kind, c[k], 0.0, oe)
+        ref.F = F
+        ref.x = fx  # predict_x: the model step (filterpy's default is the linear F x)
+        ref.P = F @ ref.P @ F.T + ref.Q
+        ref.update(meas[k], HJacobian=lambda s: H, Hx=lambda s: s[:M])
+        ok = kernels.ekf_step(xs, Ps, n, kind, c[k], 0.0, oe, meas[k], PARAMS, DT, Q, R, sig,
+                              prop, L, work, xdot, res, S, ll)
+        assert ok
+        np.testing.assert_allclose(xs[:n], ref.x, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(Ps[:n, :n], ref.P, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(res, ref.y, rtol=0, atol=1e-9)
+    assert abs(xs[M] - (cmd[99, 0] + math.radians(3.0))) < math.radians(0.5)
+
+
+def test_ekf_and_ukf_banks_agree_on_own_model_data():
+    meas, cmd = own_model_flight(1500, aileron_offset_rad=math.radians(3.0), start=500)
+    cfg = robust()
+    u = run_bank(meas, cmd, PARAMS, DT, cfg)
+    e = run_bank(meas, cmd, PARAMS, DT, replace(cfg, filter="ekf"))
+    assert not np.array_equal(u.states, e.states)  # two filters, not one
+    np.testing.assert_allclose(e.states[1, :, M], u.states[1, :, M], atol=math.radians(0.05))
+    assert (e.declared != u.declared).mean() < 0.01
+
+
+# -- IMM ---------------------------------------------------------------------------------------
+
+def test_imm_mixing_equals_filterpy_imm_estimator_on_a_linear_two_mode_system():
+    rng = np.random.default_rng(5)
+    dt = 0.1
+    Fs = [np.array([[1, dt], [0, 1]]), np.array([[1, dt], [0, 0.95]])]
+    Qs = [np.diag([1e-4, 1e-4]), np.diag([1e-3, 1.0])]  # steady; manoeuvring
+    H, R = np.array([[1.0, 0.0]]), np.array([[0.05]])
+    T = transition_matrix(2, 0.03)
+    mu0 = np.array([0.9, 0.1])
+    filters = []
+    for F, Q in zip(Fs, Qs, strict=True):
+        kf = KalmanFilter(2, 1)
+        kf.x, kf.P, kf.F, kf.Q, kf.H, kf.R = np.array([0.0, 1.0]), np.eye(2), F, Q, H, R
+        filters.append(kf)
+    ref = IMMEstimator(filters, mu0.copy(), T)
+    x = np.array([[0.0, 1.0], [0.0, 1.0]])
+    P = np.array([np.eye(2), np.eye(2)])
+    mu = mu0.copy()
+    hist, run = np.zeros((1, 2)), np.zeros(2, dtype=np.int64)
+    truth = np.array([0.0, 1.0])
+    mu_after = []
+    for k in range(1, 80):
+        truth = Fs[0] @ truth
+        if k >= 40:  # a manoeuvre: the velocity jumps about
+            truth[1] += rng.standard_normal()
+        z = H @ truth + 0.05 * rng.standard_normal(1)
+        xm, Pm, cbar = np.zeros_like(x), np.zeros_like(P), np.zeros(2)
+        mix(mu, T, x, P, xm, Pm, cbar)
+        logp = np.zeros(2)
+        for j in range(2):  # a textbook KF per mode on the mixed prior
+            xp, Pp = Fs[j] @ xm[j], Fs[j] @ Pm[j] @ Fs[j].T + Qs[j]
+            S = H @ Pp @ H.T + R
+            K = Pp @ H.T @ np.linalg.inv(S)
+            r = z - H @ xp
+            x[j], P[j] = xp + K @ r, (np.eye(2) - K @ H) @ Pp
+            maha = float(r @ np.linalg.solve(S, r))
+            logp[j] = math.log(cbar[j]) - 0.5 * (maha + math.log(np.linalg.det(S))
+                                                 + math.log(2 * math.pi))
+        kernels.chain_step(k, logp, mu, 0.0, hist, np.zeros(2), np.zeros(2), run, 2.0, 0.9,
+                           1)
+        ref.predict()
+        ref.update(z)
+        np.testing.assert_allclose(mu, ref.mu, rtol=0, atol=1e-9)
+        for j in range(2):
+            np.testing.assert_allclose(x[j], ref.filters[j].x, rtol=0, atol=1e-9)
+            np.testing.assert_allclose(P[j], ref.filters[j].P, rtol=0, atol=1e-9)
+        mu_after.append(mu[1] if k >= 40 else 0.0)
+    assert max(mu_after) > 0.9  # the second mode took over after the switch
+
+
+def test_imm_without_switching_is_the_mmae_bank():
+    """Transition probabilities -> 0: no mixing, c = mu, so the IMM is the MMAE bank."""
+    meas, cmd = own_model_flight(800, aileron_offset_rad=math.radians(3.0), start=300)
+    for modes in (FOUR[:3], FOUR):
+        cfg = robust(modes=modes, switch_probability=1e-300)
+        a = run_bank(meas, cmd, PARAMS, DT, cfg)
+        b = run_imm(meas, cmd, PARAMS, DT, cfg)
+        np.testing.assert_allclose(b.states, a.states, rtol=0, atol=1e-12, equal_nan=True)
+        np.testing.assert_allclose(b.raw, a.raw, rtol=0, atol=1e-12)
+        np.testing.assert_array_equal(b.declared, a.declared)
+    mixed = run_imm(meas, cmd, PARAMS, DT, robust(switch_probability=1e-3))
+    plain = run_bank(meas, cmd, PARAMS, DT, robust())
+    assert np.abs(mixed.states[1, :, :M + 1] - plain.states[1, :, :M + 1]).max() > 1e-4
+
+
+# -- chi-square ------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("pfa,window", [(0.01, 10), (0.05, 40)])
+def test_chi2_threshold_gives_its_false_alarm_probability_on_pure_noise(pfa, window):
+    rng = np.random.default_rng(11)
+    n_tests = 20_000
+    innov = rng.standard_normal((n_tests * window, M))
+    maha = (innov**2).sum(axis=1)  # white innovations, S = I
+    group = (innov[:, chi2_mod.ROLL_YAW] ** 2).sum(axis=1)
+    total_thr, group_thr = chi2_mod.thresholds(pfa, window)
+    ring = np.zeros(window)
+    ring_g = np.zeros(window)
+    over = over_g = 0
+    for k in range(len(maha)):
+        s = chi2_mod.window_sum(ring, k, maha[k])
+        g = chi2_mod.window_sum(ring_g, k, group[k])
+        if k % window == window - 1:  # disjoint windows: independent tests
+            over += s > total_thr
+            over_g += g > group_thr
+    sd = math.sqrt(pfa * (1 - pfa) / n_tests)
+    assert abs(over / n_tests - pfa) < 3.5 * sd
+    assert abs(over_g / n_tests - pfa) < 3.5 * sd
+
+
+def test_chi2_isolates_by_channel_group():
+    for offset, start in ((3.0, 500),):
+        meas, cmd = own_model_flight(1500, aileron_offset_rad=math.radians(offset), start=start)
+        res = run_detector("residual_chi2", record(meas, cmd), robust(), PARAMS)
+        d = res.declared_modes
+        assert (d[:start] == "none").all()
+        assert (d[start + 100:] == "aileron").mean() > 0.95
+        assert res.signals["chi2_roll_yaw"][start + 100:].mean() > \
+            5 * res.signals["chi2_pitch"][start + 100:].mean()
+
+
+# -- surface estimate ------------------------------------------------------------------------
+
+def test_surface_estimate_recovers_a_fixed_offset():
+    meas, cmd = own_model_flight(1500, aileron_offset_rad=math.radians(3.0), start=500)
+    res = run_detector("surface_estimate", record(meas, cmd), robust(), PARAMS)
+    stuck = cmd[499, 0] + math.radians(3.0)
+    assert np.abs(res.surfaces["aileron"][700:] - stuck).max() < math.radians(0.3)
+    pos = model_inputs(meas, cmd, robust(), DT)[:, 1]
+    assert np.abs(res.surfaces["elevator"][700:] - pos[700:]).max() < math.radians(0.3)
+    d = res.declared_modes
+    assert (d[:500] == "none").all() and (d[600:] == "aileron").mean() > 0.95
+
+
+# -- four modes --------------------------------------------------------------------------------
+
+def test_four_mode_bank_reduces_to_three_mode_bank_while_the_fourth_is_at_the_floor():
+    floor = 0.001
+    for kw, n_at_floor in ((dict(seed=3), 3000),
+                           (dict(aileron_offset_rad=math.radians(3.0), start=1500), 1500)):
+        meas, cmd = own_model_flight(3000, **kw)
+        four = run_bank(meas, cmd, PARAMS, DT, robust(modes=FOUR, probability_floor=floor))
+        # the three-mode bank's floor f / (1 - f) is the four-mode floor seen in three modes
+        three = run_bank(meas, cmd, PARAMS, DT, robust(probability_floor=floor / (1 - floor)))
+        np.testing.assert_array_equal(four.states[:3], three.states)  # the same filters
+        at_floor = np.isclose(four.raw[:, 3], floor, rtol=0, atol=1e-15)
+        upto = len(at_floor) if at_floor.all() else int(np.argmin(at_floor))
+        assert upto >= n_at_floor  # the comparison covers the fault-free flight
+        np.testing.assert_allclose(four.raw[:upto, :3] / (1 - floor), three.raw[:upto],
+                                   rtol=0, atol=1e-9)
+        np.testing.assert_allclose(four.filtered[:upto, :3] / (1 - floor),
+                                   three.filtered[:upto], rtol=0, atol=1e-9)
+        np.testing.assert_array_equal(four.declared[:upto], three.declared[:upto])
+    # at the onset the fourth leaves the floor: it nests the aileron hypothesis (it can
+    # explain a stuck aileron too), so from there the two banks differ, and the four-mode
+    # bank must still tell aileron from both (test_every_detector_finds_...)
+    assert upto == 1500 and four.raw[1500:1600, 3].max() > 10 * floor
+
+
+def test_four_mode_bank_declares_both_when_both_are_stuck():
+    meas, cmd = own_model_flight(1500, aileron_offset_rad=math.radians(3.0), start=500,
+                                 elevator_offset_rad=math.radians(2.0), elevator_start=900)
+    res = run_detector("mmae_ukf", record(meas, cmd), robust(modes=FOUR), PARAMS)
+    d = res.declared_modes
+    assert (d[:500] == "none").all()
+    assert (d[600:900] == "aileron").mean() > 0.9
+    assert (d[1000:] == "aileron+elevator").mean() > 0.9
+
+
+# -- end to end ------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("modes", [FOUR[:3], FOUR])
+def test_every_detector_finds_a_3_deg_aileron_lock_on_own_model_data(method, modes):
+    meas, cmd = own_model_flight(1500, aileron_offset_rad=math.radians(3.0), start=500)
+    res = run_detector(method, record(meas, cmd), robust(modes=modes), PARAMS)
+    assert res.failed_at == 0 and res.modes == modes
+    d = res.declared_modes
+    assert (d[:500] == "none").all(), method
+    assert (d[600:] == "aileron").mean() > 0.9, (method, set(d[600:]))
+    assert res.fused.shape == (1500, 8)
+    assert res.wall_s > 0 and res.steps_per_s > 0
+
+
+def test_chunks_do_not_change_any_detector():
+    from fdd_harness.detectors import chi2, surface
+
+    meas, cmd = own_model_flight(700, aileron_offset_rad=math.radians(3.0), start=300)
+    rec, cfg = record(meas, cmd), robust(modes=FOUR)
+    for mod in (chi2, surface):
+        whole = mod.detect(rec, cfg, PARAMS, chunk_steps=10_000)
+        part = mod.detect(rec, cfg, PARAMS, chunk_steps=7)
+        np.testing.assert_array_equal(whole.declared, part.declared)
+        np.testing.assert_array_equal(whole.fused, part.fused)
+    a = run_imm(meas, cmd, PARAMS, DT, cfg, chunk_steps=10_000)
+    b = run_imm(meas, cmd, PARAMS, DT, cfg, chunk_steps=13)
+    np.testing.assert_array_equal(a.states, b.states)
+    np.testing.assert_array_equal(a.declared, b.declared)
+
+
+# -- scenario contract -----------------------------------------------------------------------
+
+BASE = {"name": "x", "duration_s": 20}
+
+
+@pytest.mark.parametrize("fdd,compare,piece", [
+    ({"switch_probability": 0.01}, [], "switch_probability applies to method imm"),
+    ({"method": "imm", "chi2_window_samples": 5}, [], "applies to method residual_chi2"),
+    ({"method": "kalman"}, [], "fdd.method"),
+    ({"modes": ["none", "aileron"]}, [], "expected at least"),
+    ({"modes": ["none", "aileron", "elevator", "rudder"]}, [], "unknown"),
+    ({"modes": ["none", "aileron", "elevator", "aileron"]}, [], "listed twice"),
+    ({"modes": list(FOUR), "probability_floor": 0.3}, [], "below 1/4"),
+    ({}, [{"name": "primary", "fdd": {}}], "already a detector's name"),
+    ({}, [{"name": "a", "fdd": {}}, {"name": "a", "fdd": {}}], "already a detector's name"),
+    ({}, [{"name": "a b", "fdd": {}}], "compare.0.name"),
+    ({}, [{"name": "a", "fdd": {"method": "imm", "surface_k_sigma": 3}}],
+     "compare.0.fdd"),
+])
+def test_bad_detector_settings_are_refused(fdd, compare, piece):
+    from fdd_harness.scenario import ScenarioError
+
+    with pytest.raises(ScenarioError) as exc:
+        validate_mapping({**BASE, "fdd": fdd, "compare": compare}, "t.yaml")
+    assert piece in str(exc.value), str(exc.value)
+
+
+def test_effective_config_fills_each_detectors_method_settings():
+    scn = validate_mapping({**BASE, "compare": [{"name": "imm", "fdd": {"method": "imm"}},
+                                                {"name": "c", "fdd": {
+                                                    "method": "residual_chi2"}}]}, "t")
+    eff = scn.effective()
+    assert eff["fdd"]["name"] == "primary" and eff["fdd"]["switch_probability"] is None
+    assert eff["compare"][0]["fdd"]["switch_probability"] == BankConfig().switch_probability
+    assert eff["compare"][1]["fdd"]["chi2_window_samples"] == BankConfig().chi2_window_samples
+    assert eff["compare"][1]["fdd"]["assumed_noise_std"] is not None

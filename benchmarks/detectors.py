@@ -16,7 +16,6 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bank import filterpy_bank  # noqa: E402
-
 from fdd_harness.detectors import METHODS, Record, config_from, run_detector  # noqa: E402
 from fdd_harness.detectors.base import ALL_MODES  # noqa: E402
 from fdd_harness.faults import Fault  # noqa: E402

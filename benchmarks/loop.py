@@ -27,7 +27,7 @@ from fdd_harness.plant import Plant
 from fdd_harness.record import write_columns
 from fdd_harness.scenario import load_scenario
 from fdd_harness.sensors import NoiseStd
-from fdd_harness.simulate import detector_configs, score, timeseries
+from fdd_harness.simulate import detector_configs, exact_columns, score, timeseries
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -55,7 +55,7 @@ def one(plant: Plant, scn) -> dict[str, float]:
     t0 = time.perf_counter()
     frame = timeseries(rec, bank, scn.fault_list())
     with tempfile.TemporaryDirectory() as tmp:
-        write_columns(Path(tmp) / "timeseries.csv", frame)
+        write_columns(Path(tmp) / "timeseries.csv", frame, exact_columns())
     t["csv"] = time.perf_counter() - t0
     return t
 

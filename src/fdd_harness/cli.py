@@ -144,12 +144,12 @@ def _cmd_run(args: argparse.Namespace) -> int:
     except (ScenarioError, OutputError) as exc:
         raise UsageError(exc.errors) from None
     _compile_note()
-    from fdd_harness.simulate import run_scenario
+    from fdd_harness.simulate import exact_columns, run_scenario
 
     outcome = run_scenario(scn, seed=args.seed, scenario_file=str(args.file))
     with replace_dir(out, "run") as stage:  # the earlier output, if any, is replaced whole
         if outcome.frame is not None:
-            write_columns(stage / "timeseries.csv", outcome.frame)
+            write_columns(stage / "timeseries.csv", outcome.frame, exact_columns())
         write_json(stage / "summary.json", outcome.summary)
         if outcome.frame is not None and not args.no_plots:
             from fdd_harness.report import run_plots
@@ -255,6 +255,54 @@ def _cmd_report(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_replay(args: argparse.Namespace) -> int:
+    from fdd_harness.record import (
+        OutputError,
+        check_out_dir,
+        replace_dir,
+        write_columns,
+        write_json,
+    )
+    from fdd_harness.scenario import ScenarioError, read_yaml, validate_mapping
+
+    try:
+        if args.scenario:
+            data = read_yaml(args.scenario)
+            _expect_kind(args.scenario, "scenario", data)
+            scn = validate_mapping(data, str(args.scenario))
+        out = check_out_dir(args.out, "replay")
+    except (ScenarioError, OutputError) as exc:
+        raise UsageError(exc.errors) from None
+    from fdd_harness.replay import LogError, default_scenario, read_log, replay
+
+    try:
+        if not args.scenario:
+            scn = default_scenario(read_log(args.log), str(args.log))
+        _compile_note()
+        summary, table = replay(args.log, scn, scenario_file=args.scenario)
+    except (LogError, ScenarioError) as exc:
+        raise UsageError(exc.errors) from None
+    with replace_dir(out, "replay") as stage:
+        write_columns(stage / "declarations.csv", table)
+        write_json(stage / "summary.json", summary)
+        if not args.no_plots:
+            from fdd_harness.report import replay_plots
+
+            replay_plots(stage)
+    print(f"replay of {args.log} ({summary['rows']} rows, {summary['dt_s']:g} s step, "
+          f"scored against {summary['scored_against'] or 'nothing: declarations only'}): "
+          f"{summary['status']}")
+    for name, d in summary["detectors"].items():
+        if "faults" in d:
+            print(f"    {_detector_line(name, d)}")
+        else:
+            spans = d.get("declarations", [])
+            first = f", first {spans[0]['mode']} at {spans[0]['start_s']:.2f} s" if spans else ""
+            print(f"    {name} ({d['method']}): {len(spans)} declaration(s){first}")
+    print(f"report: {out.resolve()}")
+    return EXIT_OK if summary["status"] == "ok" else EXIT_FAILED_RUN
+
+
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from fdd_harness.scenario import ScenarioError
     from fdd_harness.sweep import SweepInterrupted, run_sweep
@@ -322,6 +370,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--resume", action="store_true",
                    help="finish an interrupted sweep: only the runs not in runs.csv")
     p.set_defaults(func=_cmd_sweep)
+
+    p = sub.add_parser("replay", help="run the detectors over a recorded log (docs/replay.md"
+                       " has the format; a run's timeseries.csv is one)")
+    p.add_argument("log", metavar="LOG.csv")
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="a new or empty folder, or an earlier replay's (replaced whole)")
+    p.add_argument("--scenario", default=None, metavar="FILE",
+                   help="the detectors (fdd, compare), dt_s, fault windows and scoring "
+                        "settings (default: the robust preset at the log's step, scored "
+                        "against its true_mode column if it has one)")
+    p.add_argument("--no-plots", action="store_true")
+    p.set_defaults(func=_cmd_replay)
 
     p = sub.add_parser("report", help="redraw the plots of a run or a sweep from its files")
     p.add_argument("dir", metavar="DIR")

@@ -125,7 +125,7 @@ def _rows(values, kinds, text_codes, text_table, text_offsets, pow10):
     """The CSV body: ``values`` (n, c) float64 (integer columns hold exact integers),
     ``kinds[c]`` 0 float, 1 integer, 2 text (``text_codes[:, c]`` indexes the byte table)."""
     n, c = values.shape
-    buf = np.empty(n * c * 26 + n + 16, dtype=np.uint8)
+    buf = np.empty(n * c * 26 + n + 16 + text_table.shape[0], dtype=np.uint8)
     pos = 0
     for r in range(n):
         for j in range(c):
@@ -157,9 +157,12 @@ def _quote(name: str) -> str:
     return f'"{name}"' if any(ch in name for ch in ',"\n') else name
 
 
-def write_table(path: str | Path, columns: Mapping[str, np.ndarray]) -> None:
+def write_table(path: str | Path, columns: Mapping[str, np.ndarray],
+                exact: frozenset[str] | set[str] = frozenset()) -> None:
     """Write named, equal-length columns to ``path`` as CSV (not atomically: see
-    :func:`fdd_harness.record.write_columns`)."""
+    :func:`fdd_harness.record.write_columns`). Float columns named in ``exact`` are written
+    with Python's shortest round-trip repr (every bit back when read with a correctly
+    rounding parser) instead of 9 digits."""
     names = list(columns)
     n = len(next(iter(columns.values()))) if columns else 0
     values = np.zeros((n, len(names)))
@@ -170,7 +173,12 @@ def write_table(path: str | Path, columns: Mapping[str, np.ndarray]) -> None:
         col = np.asarray(columns[name])
         if col.shape != (n,):
             raise ValueError(f"column {name!r}: expected {n} values, got shape {col.shape}")
-        if col.dtype.kind == "f":
+        if name in exact and col.dtype.kind == "f":
+            kinds[j] = 2
+            strings = ["" if v != v else repr(v) for v in col.tolist()]  # NaN: empty
+            codes[:, j] = np.arange(n) + len(table)
+            table.extend(strings)
+        elif col.dtype.kind == "f":
             values[:, j] = col
         elif col.dtype.kind in "iub":
             kinds[j] = 1

@@ -27,9 +27,13 @@ from typing import Any
 MARKER = ".fdd-harness.json"
 #: What an output of each kind holds: anything else in its folder is not ours.
 OUR_FILES = {"run": {"timeseries.csv", "summary.json"},
-             "sweep": {"runs.csv", "summary.json"}}
-OUR_PLOTS = {"run": {"surfaces.png", "probabilities.png", "states.png", "onsets.png"},
-             "sweep": {"rms_capacity.png", "delays.png", "confusion.png"}}
+             "sweep": {"runs.csv", "summary.json"},
+             "replay": {"declarations.csv", "summary.json"}}
+OUR_PLOTS = {"run": {"surfaces.png", "probabilities.png", "states.png", "onsets.png",
+                     "detectors.png"},
+             "sweep": {"rms_capacity.png", "delays.png", "confusion.png", "comparison.png",
+                       "tradeoff.png"},
+             "replay": {"detectors.png"}}
 _TMP_FILE = re.compile(r"^\..+\.[A-Za-z0-9_]{8}\.tmp$")  # atomic_write's temporary files
 
 
@@ -88,12 +92,13 @@ def write_csv(path: str | Path, frame) -> None:
     atomic_write(path, lambda p: frame.to_csv(p, index=False, float_format="%.9g"))
 
 
-def write_columns(path: str | Path, columns) -> None:
+def write_columns(path: str | Path, columns, exact=frozenset()) -> None:
     """Named columns (a mapping of equal-length arrays) as CSV with the compiled writer
-    (:mod:`fdd_harness.csv_writer`: 9 significant digits, NaN as an empty field)."""
+    (:mod:`fdd_harness.csv_writer`: 9 significant digits, NaN as an empty field; the
+    columns named in ``exact`` to the last bit)."""
     from fdd_harness.csv_writer import write_table
 
-    atomic_write(path, lambda p: write_table(p, columns))
+    atomic_write(path, lambda p: write_table(p, columns, exact))
 
 
 def read_marker(folder: Path) -> dict[str, Any] | None:

@@ -289,3 +289,16 @@ def _onsets(df: pd.DataFrame, summary: dict, faults: list[dict], path: Path) -> 
     fig.tight_layout()
     save_figure(fig, path)
     return path
+
+
+def replay_plots(out_dir: str | Path) -> list[Path]:
+    """A replay's plot: every detector's declared mode over the log (against its true mode
+    when known)."""
+    out_dir = Path(out_dir)
+    df = pd.read_csv(out_dir / "declarations.csv")
+    summary = json.loads((out_dir / "summary.json").read_text())
+    summary = {**summary, "scenario": f"replay of {Path(summary['log_file']).name}",
+               "seed": "-"}
+    others = [c for c in df.columns if c.startswith("declared_mode_")]
+    return [_detectors(df, summary, summary.get("faults", []), others,
+                       out_dir / "plots" / "detectors.png")]

@@ -148,6 +148,18 @@ def decision_ratio(filtered: np.ndarray) -> np.ndarray:
         return top2[:, 1] / top2[:, 0]
 
 
+#: The measurements a run's CSV carries, to the last bit: what a replay needs
+#: (:mod:`fdd_harness.replay`).
+LOG_MEAS_NAMES = (*STATE_NAMES, "airspeed_mps", "alpha_rad", "beta_rad")
+
+
+def exact_columns() -> frozenset[str]:
+    """The CSV columns written to the last bit (the replay log's measurements and
+    commands)."""
+    return frozenset([*(f"meas_{n}" for n in LOG_MEAS_NAMES), "throttle_cmd",
+                      "aileron_cmd_rad", "elevator_cmd_rad", "rudder_cmd_rad"])
+
+
 def timeseries(rec: FlightRecord, det: DetectorResult, faults,
                results: dict[str, DetectorResult] | None = None) -> dict[str, np.ndarray]:
     """A row per step, units in the column names (columns in file order): truth,
@@ -157,7 +169,7 @@ def timeseries(rec: FlightRecord, det: DetectorResult, faults,
     cols: dict[str, np.ndarray] = {"t_s": rec.t_s}
     for name in STATE_NAMES:
         cols[f"true_{name}"] = rec.truth[:, TX[name]]
-    for name in STATE_NAMES:
+    for name in LOG_MEAS_NAMES:
         cols[f"meas_{name}"] = rec.meas[:, MX[name]]
     for i, name in enumerate(STATE_NAMES):
         cols[f"est_{name}"] = det.fused[:, i]
@@ -180,6 +192,8 @@ def timeseries(rec: FlightRecord, det: DetectorResult, faults,
     cols["elevator_actual_deg"] = deg(rec.truth[:, TX["elevator_rad"]])
     cols["elevator_est_deg"] = deg(det.surfaces.get("elevator", nan))
     cols["throttle_cmd"] = rec.cmd[:, 3]
+    for j, surf in enumerate(("aileron", "elevator", "rudder")):  # the replay log's commands
+        cols[f"{surf}_cmd_rad"] = rec.cmd[:, j]
     for stage, arr in det.probabilities.items():
         for j, mode in enumerate(det.modes):
             cols[f"p_{stage}_{mode}"] = arr[:, j]

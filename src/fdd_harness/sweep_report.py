@@ -176,12 +176,11 @@ def _comparison(summary: dict, table: list[dict], path: Path) -> Path:
 
 def _tradeoff(summary: dict, path: Path) -> Path:
     """Delay p95 against false alarms per flown hour, a line per detector through its
-    settings (labelled by the first varied setting)."""
+    settings in their order (each point labelled by the first varied setting)."""
     fig, ax = plt.subplots(figsize=(8.5, 5.2))
     for name, points in summary["tradeoff"].items():
         pts = [p for p in points if p["delay_p95_s"] is not None
                and p["false_alarms_per_hour"] is not None]
-        pts.sort(key=lambda p: p["false_alarms_per_hour"])
         if not pts:
             continue
         x = [max(p["false_alarms_per_hour"], 0.1) for p in pts]  # 0 drawn at 0.1 (log axis)

@@ -26,10 +26,9 @@ import numba
 import numpy as np
 from scipy.stats import chi2 as chi2_dist
 
-from fdd_harness.detectors.base import DetectorResult, Record, filter_name
-from fdd_harness.detectors.inputs import model_inputs
+from fdd_harness.detectors.base import THREE_MODES, DetectorResult, Record, filter_name
 from fdd_harness.detectors.kernels import NMAX, confirm_step, sigma_weights, ukf_step
-from fdd_harness.detectors.mmae import CHUNK_STEPS, BankConfig, _check
+from fdd_harness.detectors.mmae import CHUNK_STEPS, BankConfig, drive, prepare
 from fdd_harness.model import N_STATES, SX
 
 M = N_STATES
@@ -55,11 +54,12 @@ def window_sum(hist, k, value):
 
 
 @numba.njit(cache=True)
-def chi2_chunk(k0, k1, meas, cmd, prm, dt, x, P, Q, R, wm0, wc0, wi, csq, thr_total,
+def chi2_chunk(k0, k1, base, meas, cmd, prm, dt, x, P, Q, R, wm0, wc0, wi, csq, thr_total,
                thr_group, four_modes, dual_ratio, confirm_n, hist, run, roll_yaw, pitch,
                states, stat, g_lat, g_lon, declared, repairs):
-    """Steps ``k0 <= k < k1``, resumable: ``x``, ``P`` the filter, ``hist`` (3, W) the
-    windows of the total and the two group statistics, ``run`` the confirmation."""
+    """Steps ``k0 <= k < k1`` (rows ``k - base``), resumable: ``x``, ``P`` the filter,
+    ``hist`` (3, W) the windows of the total and the two group statistics, ``run`` the
+    confirmation."""
     sig = np.empty((2 * NMAX + 1, NMAX))
     prop = np.empty((2 * NMAX + 1, NMAX))
     L = np.empty((NMAX, NMAX))
@@ -69,29 +69,30 @@ def chi2_chunk(k0, k1, meas, cmd, prm, dt, x, P, Q, R, wm0, wc0, wi, csq, thr_to
     S = np.empty((M, M))
     ll = np.empty(3)
     for k in range(k0, k1):
-        ok = ukf_step(x, P, M, 0, cmd[k], 0.0, 0.0, meas[k], prm, dt, Q, R, wm0, wc0, wi,
+        i = k - base
+        ok = ukf_step(x, P, M, 0, cmd[i], 0.0, 0.0, meas[i], prm, dt, Q, R, wm0, wc0, wi,
                       csq, sig, prop, L, work, xdot, res, S, ll)
         if not ok:
             return k
-        repairs[k] = int(ll[2])
+        repairs[i] = int(ll[2])
         lat = 0.0
         lon = 0.0
-        for i in range(4):
-            a = roll_yaw[i]
-            b = pitch[i]
+        for j in range(4):
+            a = roll_yaw[j]
+            b = pitch[j]
             lat += res[a] * res[a] / S[a, a]
             lon += res[b] * res[b] / S[b, b]
-        stat[k] = window_sum(hist[0], k, ll[0])
-        g_lat[k] = window_sum(hist[1], k, lat)
-        g_lon[k] = window_sum(hist[2], k, lon)
-        for i in range(M):
-            states[k, i] = x[i]
+        stat[i] = window_sum(hist[0], k, ll[0])
+        g_lat[i] = window_sum(hist[1], k, lat)
+        g_lon[i] = window_sum(hist[2], k, lon)
+        for j in range(M):
+            states[i, j] = x[j]
         cur = 0
-        if stat[k] > thr_total:
-            over_lat = g_lat[k] > thr_group
-            over_lon = g_lon[k] > thr_group
-            lo = min(g_lat[k], g_lon[k])
-            hi = max(g_lat[k], g_lon[k])
+        if stat[i] > thr_total:
+            over_lat = g_lat[i] > thr_group
+            over_lon = g_lon[i] > thr_group
+            lo = min(g_lat[i], g_lon[i])
+            hi = max(g_lat[i], g_lon[i])
             if over_lat and over_lon and four_modes and lo >= dual_ratio * hi:
                 cur = 3
             elif over_lat and not over_lon:
@@ -99,50 +100,71 @@ def chi2_chunk(k0, k1, meas, cmd, prm, dt, x, P, Q, R, wm0, wc0, wi, csq, thr_to
             elif over_lon and not over_lat:
                 cur = 2
             else:  # both over (not dual) or neither: the larger excess
-                cur = 1 if g_lat[k] >= g_lon[k] else 2
-        declared[k] = confirm_step(cur, run, confirm_n)
+                cur = 1 if g_lat[i] >= g_lon[i] else 2
+        declared[i] = confirm_step(cur, run, confirm_n)
     return 0
+
+
+class Chi2Runner:
+    """The chi-square detector's resumable state (as :class:`mmae.BankRunner`'s)."""
+
+    method = "residual_chi2"
+
+    def __init__(self, cfg: BankConfig, params: np.ndarray, dt_s: float) -> None:
+        self.cfg, self.params, self.dt_s = cfg, params, float(dt_s)
+        self.four = "aileron+elevator" in cfg.modes
+        self.modes = THREE_MODES + (("aileron+elevator",) if self.four else ())
+        self.x = np.zeros(NMAX)
+        self.P = cfg.P0()[0].copy()
+        self.Q, self.R = cfg.Q()[0], cfg.R()
+        w = sigma_weights(np.array([M]), cfg.sigma_alpha, cfg.sigma_beta, cfg.sigma_kappa)
+        self.weights = tuple(float(v[0]) for v in w)
+        self.thr = thresholds(cfg.chi2_false_alarm_probability, cfg.chi2_window_samples)
+        self.hist = np.zeros((3, cfg.chi2_window_samples))
+        self.run = np.zeros(2, dtype=np.int64)
+
+    def alloc(self, n: int) -> dict[str, np.ndarray]:
+        return {"states": np.full((n, M), np.nan), "stat": np.zeros(n), "g_lat": np.zeros(n),
+                "g_lon": np.zeros(n), "declared": np.zeros(n, dtype=np.int64),
+                "repairs": np.zeros(n, dtype=np.int64)}
+
+    def start(self, z0: np.ndarray, c0: np.ndarray, out: dict) -> None:
+        self.x[:M] = z0[:M]
+        out["states"][0] = z0[:M]
+
+    kernel = staticmethod(chi2_chunk)
+
+    def bind(self, z: np.ndarray, c: np.ndarray, out: dict) -> tuple:
+        cfg = self.cfg
+        return (z, c, self.params, self.dt_s, self.x, self.P, self.Q, self.R, *self.weights,
+                *self.thr, self.four, cfg.chi2_dual_ratio, cfg.confirm_samples, self.hist,
+                self.run, ROLL_YAW, PITCH, out["states"], out["stat"], out["g_lat"],
+                out["g_lon"], out["declared"], out["repairs"])
+
+    def advance(self, k0: int, k1: int, base: int, z: np.ndarray, c: np.ndarray,
+                out: dict) -> int:
+        return self.kernel(k0, k1, base, *self.bind(z, c, out))
+
+    def result(self, out: dict, failed_at: int, wall_s: float) -> DetectorResult:
+        return DetectorResult(
+            method=self.method, modes=self.modes, declared=out["declared"],
+            fused=out["states"], surfaces={}, failed_at=int(failed_at),
+            repair_series={filter_name("ukf", "none"): out["repairs"]},
+            settings={**self.cfg.settings(), "chi2_threshold": self.thr[0],
+                      "chi2_group_threshold": self.thr[1]},
+            wall_s=wall_s,
+            signals={"chi2_statistic": out["stat"], "chi2_roll_yaw": out["g_lat"],
+                     "chi2_pitch": out["g_lon"]})
+
+    def sample(self, out: dict, row: int) -> tuple:
+        return (self.modes[out["declared"][row]], out["states"][row].copy(), {}, None, None,
+                None)
 
 
 def detect(record: Record, cfg: BankConfig, params: np.ndarray,
            chunk_steps: int = CHUNK_STEPS) -> DetectorResult:
     t0 = time.perf_counter()
-    _check(record.meas, record.cmd)
-    z = np.ascontiguousarray(record.meas[:, :M], dtype=np.float64)
-    c = model_inputs(np.asarray(record.meas, dtype=np.float64),
-                     np.asarray(record.cmd, dtype=np.float64), cfg, float(record.dt_s))
-    n = len(z)
-    x = np.zeros(NMAX)
-    x[:M] = z[0]
-    P = cfg.P0()[0].copy()
-    Q, R = cfg.Q()[0], cfg.R()
-    wm0, wc0, wi, csq = sigma_weights(np.array([M]), cfg.sigma_alpha, cfg.sigma_beta,
-                                      cfg.sigma_kappa)
-    thr_total, thr_group = thresholds(cfg.chi2_false_alarm_probability,
-                                      cfg.chi2_window_samples)
-    four = "aileron+elevator" in cfg.modes
-    hist = np.zeros((3, cfg.chi2_window_samples))
-    run = np.zeros(2, dtype=np.int64)
-    states = np.full((n, M), np.nan)
-    states[0] = z[0]
-    stat = np.zeros(n)
-    g_lat = np.zeros(n)
-    g_lon = np.zeros(n)
-    declared = np.zeros(n, dtype=np.int64)
-    repairs = np.zeros(n, dtype=np.int64)
-    status = 0
-    for k0 in range(1, n, chunk_steps):
-        status = chi2_chunk(k0, min(n, k0 + chunk_steps), z, c, params, float(record.dt_s), x,
-                            P, Q, R, wm0[0], wc0[0], wi[0], csq[0], thr_total, thr_group,
-                            four, cfg.chi2_dual_ratio, cfg.confirm_samples, hist, run,
-                            ROLL_YAW, PITCH, states, stat, g_lat, g_lon, declared, repairs)
-        if status:
-            break
-    modes = ("none", "aileron", "elevator") + (("aileron+elevator",) if four else ())
-    return DetectorResult(
-        method="residual_chi2", modes=modes, declared=declared, fused=states, surfaces={},
-        failed_at=int(status), repair_series={filter_name("ukf", "none"): repairs},
-        settings={**cfg.settings(), "chi2_threshold": thr_total,
-                  "chi2_group_threshold": thr_group},
-        wall_s=time.perf_counter() - t0,
-        signals={"chi2_statistic": stat, "chi2_roll_yaw": g_lat, "chi2_pitch": g_lon})
+    runner = Chi2Runner(cfg, params, record.dt_s)
+    z, c = prepare(record.meas, record.cmd, cfg, record.dt_s)
+    out, status = drive(runner, z, c, chunk_steps)
+    return runner.result(out, status, time.perf_counter() - t0)

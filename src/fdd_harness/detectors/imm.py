@@ -19,21 +19,23 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import replace
 
 import numba
 import numpy as np
 
 from fdd_harness.detectors.base import DetectorResult, Record
-from fdd_harness.detectors.inputs import model_inputs
-from fdd_harness.detectors.kernels import NMAX, chain_start, chain_step, sigma_weights, ukf_step
+from fdd_harness.detectors.kernels import NMAX, chain_step, ukf_step
 from fdd_harness.detectors.mmae import (
     CHUNK_STEPS,
     BankConfig,
     BankResult,
-    _check,
+    BankRunner,
     as_result,
+    drive,
     filter_index,
-    initial_states,
+    fuse_row,
+    prepare,
 )
 from fdd_harness.model import N_STATES
 
@@ -99,9 +101,10 @@ def _slots(kind, slot):
 
 
 @numba.njit(cache=True)
-def imm_chunk(k0, k1, meas, cmd, prm, dt, kinds, T, x, P, p, hist, run, Q, R, wm0, wc0, wi,
-              csq, use_alpha_term, floor, ratio_threshold, confirm_p, confirm_n,
-              cross_feed_estimates, states, raw, filt, dec, declared, repairs, maha_out):
+def imm_chunk(k0, k1, base, meas, cmd, prm, dt, kinds, T, x, P, p, hist, run, Q, R, wm0, wc0,
+              wi, csq, use_alpha_term, floor, ratio_threshold, confirm_p, confirm_n,
+              cross_feed_estimates, states, raw, filt, dec, declared, repairs, maha_out,
+              fused):
     """Steps ``k0 <= k < k1`` of the IMM, resumable as :func:`mmae.mmae_chunk` is, with the
     same arguments plus the transition matrix ``T``. Returns 0 or the failing step."""
     nf = kinds.shape[0]
@@ -124,8 +127,9 @@ def imm_chunk(k0, k1, meas, cmd, prm, dt, kinds, T, x, P, p, hist, run, Q, R, wm
     slot = np.empty(NMAX, dtype=np.int64)
     log2pi = math.log(2.0 * math.pi)
     for k in range(k0, k1):
-        other_a = cmd[k, 0]
-        other_e = cmd[k, 1]
+        i = k - base
+        other_a = cmd[i, 0]
+        other_e = cmd[i, 1]
         if cross_feed_estimates:
             if ia >= 0:
                 other_a = x[ia, M]
@@ -136,8 +140,8 @@ def imm_chunk(k0, k1, meas, cmd, prm, dt, kinds, T, x, P, p, hist, run, Q, R, wm
             xf[f, :] = 0.0
             Pf[f, :, :] = 0.0
             kind = kinds[f]
-            xf[f, M] = cmd[k, 0] if kind == 0 else other_a
-            xf[f, M + 1] = cmd[k, 1] if kind == 0 else other_e
+            xf[f, M] = cmd[i, 0] if kind == 0 else other_a
+            xf[f, M + 1] = cmd[i, 1] if kind == 0 else other_e
             n = _slots(kind, slot)
             for a in range(n):
                 xf[f, slot[a]] = x[f, a]
@@ -152,64 +156,55 @@ def imm_chunk(k0, k1, meas, cmd, prm, dt, kinds, T, x, P, p, hist, run, Q, R, wm
                     P[f, a, b] = Pm[f, slot[a], slot[b]]
         for f in range(nf):
             n = _slots(kinds[f], slot)
-            ok = ukf_step(x[f], P[f], n, kinds[f], cmd[k], other_a, other_e, meas[k], prm, dt,
+            ok = ukf_step(x[f], P[f], n, kinds[f], cmd[i], other_a, other_e, meas[i], prm, dt,
                           Q[f], R, wm0[f], wc0[f], wi[f], csq[f], sig, prop, L, work, xdot,
                           res, S, ll)
             if not ok:
                 return k
-            maha_out[k, f] = ll[0]
-            repairs[k, f] = int(ll[2])
+            maha_out[i, f] = ll[0]
+            repairs[i, f] = int(ll[2])
             loglik = -0.5 * ll[0]
             if use_alpha_term:
                 loglik += -0.5 * ll[1] - 0.5 * M * log2pi
             logp[f] = math.log(cbar[f]) + loglik
-            for i in range(n):
-                states[f, k, i] = x[f, i]
-        declared[k] = chain_step(k, logp, p, floor, hist, filt[k], dec[k], run,
+            for j in range(n):
+                states[f, i, j] = x[f, j]
+        declared[i] = chain_step(k, logp, p, floor, hist, filt[i], dec[i], run,
                                  ratio_threshold, confirm_p, confirm_n)
-        raw[k] = p
+        raw[i] = p
+        fuse_row(filt, states, i, fused)
     return 0
+
+
+class ImmRunner(BankRunner):
+    """The IMM's resumable state: the bank's, plus the transition matrix."""
+
+    method = "imm"
+
+    def __init__(self, cfg: BankConfig, params: np.ndarray, dt_s: float) -> None:
+        super().__init__(replace(cfg, filter="ukf"), params, dt_s)
+        self.method = "imm"
+        self.T = transition_matrix(len(cfg.modes), cfg.switch_probability)
+
+    kernel = staticmethod(imm_chunk)
+
+    def bind(self, z: np.ndarray, c: np.ndarray, out: dict) -> tuple:
+        cfg = self.cfg
+        return (z, c, self.params, self.dt_s, self.kinds, self.T, self.x, self.P, self.p,
+                self.hist, self.run, self.Q, self.R, *self.weights, cfg.use_alpha_term,
+                cfg.probability_floor, cfg.ratio_threshold, cfg.confirm_probability,
+                cfg.confirm_samples, cfg.cross_feed_estimates, out["states"], out["raw"],
+                out["filtered"], out["decided"], out["declared"], out["repairs"],
+                out["maha"], out["fused"])
 
 
 def run_imm(meas: np.ndarray, cmd: np.ndarray, params: np.ndarray, dt_s: float,
             cfg: BankConfig, chunk_steps: int = CHUNK_STEPS) -> BankResult:
     """The compiled IMM over a whole record (arguments as :func:`mmae.run_bank`)."""
-    _check(meas, cmd)
-    z = np.ascontiguousarray(meas[:, :M], dtype=np.float64)
-    c = model_inputs(np.asarray(meas, dtype=np.float64), np.asarray(cmd, dtype=np.float64),
-                     cfg, float(dt_s))
-    n, nf = len(z), len(cfg.modes)
-    kinds, dims = cfg.kinds, cfg.dims
-    T = transition_matrix(nf, cfg.switch_probability)
-    x = np.nan_to_num(initial_states(z, c, cfg.modes), nan=0.0)
-    P = cfg.P0()
-    Q, R = cfg.Q(), cfg.R()
-    states = np.full((nf, n, NMAX), np.nan)
-    raw = np.full((n, nf), np.nan)
-    filt = np.full((n, nf), np.nan)
-    dec = np.full((n, nf), np.nan)
-    declared = np.zeros(n, dtype=np.int64)
-    repairs = np.zeros((n, nf), dtype=np.int64)
-    maha = np.full((n, nf), np.nan)
-    p = np.empty(nf)
-    hist = np.zeros((cfg.maf_window, nf))
-    run = np.zeros(2, dtype=np.int64)
-    wm0, wc0, wi, csq = sigma_weights(dims, cfg.sigma_alpha, cfg.sigma_beta, cfg.sigma_kappa)
-    chain_start(cfg.probability_floor, p, hist, filt[0], dec[0])
-    raw[0] = p
-    for f in range(nf):
-        states[f, 0, :dims[f]] = x[f, :dims[f]]
-    status = 0
-    for k0 in range(1, n, chunk_steps):
-        status = imm_chunk(k0, min(n, k0 + chunk_steps), z, c, params, float(dt_s), kinds, T,
-                           x, P, p, hist, run, Q, R, wm0, wc0, wi, csq, cfg.use_alpha_term,
-                           cfg.probability_floor, cfg.ratio_threshold,
-                           cfg.confirm_probability, cfg.confirm_samples,
-                           cfg.cross_feed_estimates, states, raw, filt, dec, declared,
-                           repairs, maha)
-        if status:
-            break
-    return BankResult(states, raw, filt, dec, declared, repairs, maha, int(status), cfg.modes)
+    runner = ImmRunner(cfg, params, dt_s)
+    z, c = prepare(meas, cmd, cfg, dt_s)
+    out, status = drive(runner, z, c, chunk_steps)
+    return runner.bank_result(out, status)
 
 
 def detect(record: Record, cfg: BankConfig, params: np.ndarray) -> DetectorResult:

@@ -1,53 +1,175 @@
 """What every detector's onboard model is fed, per sample, from what an onboard computer
 has (measured states and air data, the commands): the modelled surface positions, the wind
-inferred from the air data, and the adaptive process noise (docs/estimator.md)."""
+inferred from the air data, and the adaptive process noise (docs/estimator.md).
+
+One compiled causal loop (:func:`inputs_chunk`) computes them, resumable sample by sample:
+the whole-record path runs it over the record, the online detector one sample at a time,
+so the two are the same code and give the same bits. Each moving average is a running sum
+(the same additions, in the same order, as ``numpy.cumsum`` in
+:func:`fdd_harness.classifier.moving_average`: the tests hold the two equal).
+"""
 
 from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 
-from fdd_harness import classifier as clf
 from fdd_harness.detectors.kernels import actuator_lag
+from fdd_harness.sensors import MX
 
 #: Columns of :func:`model_inputs`.
 INPUT_COLUMNS = ("aileron_rad", "elevator_rad", "rudder_rad", "throttle", "wind_u_mps",
                  "wind_v_mps", "wind_w_mps", "dq_velocity_var", "dq_rate_var")
+_VA, _AL, _BE = MX["airspeed_mps"], MX["alpha_rad"], MX["beta_rad"]
+
+
+@numba.njit(cache=True)
+def _ma_push(ring, k, x, mean):
+    """Moving average of the last W rows (fewer at the start) of a series pushed row by row:
+    ``ring`` (W + 1, c) holds the running sums ``C[j] = x[0] + ... + x[j-1]`` at ``j % (W +
+    1)`` (``C[0] = 0`` at slot 0 before the first push); row ``k`` is ``x``; ``mean`` gets
+    ``(C[k+1] - C[lo]) / (k + 1 - lo)``, ``lo = max(k + 1 - W, 0)``."""
+    size = ring.shape[0]
+    w = size - 1
+    cur = k % size
+    nxt = (k + 1) % size
+    lo = max(k + 1 - w, 0)
+    for j in range(x.shape[0]):
+        ring[nxt, j] = ring[cur, j] + x[j]
+        mean[j] = (ring[nxt, j] - ring[lo % size, j]) / (k + 1 - lo)
+
+
+@numba.njit(cache=True)
+def inputs_chunk(k0, k1, base, meas, cmd, use_lag, lag_gain, lag_step, pos, use_air,
+                 adaptive, wind_prev, prev_prev, air_ring, smooth_ring, mean_ring, sq_ring,
+                 step_ring, m_smooth, q_vel, g_vel, q_vel2, q_rate, g_rate, q_rate2,
+                 floor_mps, out):
+    """Rows ``k0 <= k < k1`` of the model inputs into ``out[k - base]`` from ``meas[k -
+    base]``, ``cmd[k - base]``; the state (``pos`` the modelled surfaces, ``wind_prev`` the
+    wind inferred at the previous sample, ``prev_prev`` the one before, the rings of the
+    moving averages) carries from one call to the next."""
+    wind = np.empty(3)
+    prev = np.empty(3)
+    air = np.empty(3)
+    smooth = np.empty(3)
+    sq = np.empty(3)
+    mean = np.empty(3)
+    msq = np.empty(3)
+    step = np.empty(3)
+    nstep = np.empty(3)
+    for k in range(k0, k1):
+        i = k - base
+        for j in range(4):
+            out[i, j] = cmd[i, j]
+        if use_lag:
+            for j in range(3):
+                if k == 0:
+                    pos[j] = cmd[i, j]
+                else:
+                    d = lag_gain * (cmd[i, j] - pos[j])
+                    if d > lag_step:
+                        d = lag_step
+                    elif d < -lag_step:
+                        d = -lag_step
+                    pos[j] = pos[j] + d
+                out[i, j] = pos[j]
+        for j in range(4, 9):
+            out[i, j] = 0.0
+        if not (use_air or adaptive):
+            continue
+        va = meas[i, _VA]
+        ca = math.cos(meas[i, _AL])
+        sa = math.sin(meas[i, _AL])
+        cb = math.cos(meas[i, _BE])
+        sb = math.sin(meas[i, _BE])
+        wind[0] = meas[i, 0] - va * ca * cb
+        wind[1] = meas[i, 1] - va * sb
+        wind[2] = meas[i, 2] - va * sa * cb
+        # what is known when step k is predicted: the wind of sample k - 1 (k = 0: its own)
+        for j in range(3):
+            prev[j] = wind[j] if k == 0 else wind_prev[j]
+        if use_air:
+            _ma_push(air_ring, k, prev, air)
+            for j in range(3):
+                out[i, 4 + j] = air[j]
+        if adaptive:
+            _ma_push(smooth_ring, k, prev, smooth)
+            for j in range(3):
+                sq[j] = smooth[j] * smooth[j]
+                step[j] = 0.0 if k == 0 else prev[j] - prev_prev[j]
+                step[j] = step[j] * step[j]
+            _ma_push(mean_ring, k, smooth, mean)
+            _ma_push(sq_ring, k, sq, msq)
+            _ma_push(step_ring, k, step, nstep)
+            var = 0.0
+            noise = 0.0
+            for j in range(3):
+                var += max(msq[j] - mean[j] * mean[j], 0.0)
+                noise += nstep[j]
+            noise = 0.5 * noise
+            turb = math.sqrt(max(var - noise / m_smooth, 0.0))
+            sigma = max(turb - floor_mps, 0.0)
+            a = q_vel + g_vel * sigma
+            b = q_rate + g_rate * sigma
+            out[i, 7] = a * a - q_vel2
+            out[i, 8] = b * b - q_rate2
+        for j in range(3):
+            prev_prev[j] = prev[j]
+            wind_prev[j] = wind[j]
+
+
+class InputsState:
+    """The resumable state of :func:`inputs_chunk` for one configuration."""
+
+    def __init__(self, cfg, dt_s: float, n_meas_cols: int) -> None:
+        self.use_lag = cfg.actuator_tau_s > 0
+        self.lag_gain = 1.0 - math.exp(-dt_s / cfg.actuator_tau_s) if self.use_lag else 0.0
+        self.lag_step = cfg.actuator_rate_limit_rad_s * dt_s
+        self.adaptive = cfg.turbulence_q_velocity_per_mps > 0 or cfg.turbulence_q_rate_per_m > 0
+        self.use_air = bool(cfg.air_relative)
+        if (self.use_air or self.adaptive) and n_meas_cols <= _BE:
+            raise ValueError("air_relative and adaptive process noise need the measured "
+                             f"airspeed, alpha and beta (meas columns {_VA}-{_BE}); got "
+                             f"{n_meas_cols} columns")
+        a = max(1, int(round(cfg.air_smooth_s / dt_s)))
+        self.m = max(1, int(round(cfg.turbulence_smooth_s / dt_s)))
+        w = max(2, int(round(cfg.turbulence_window_s / dt_s)))
+        self.pos = np.zeros(3)
+        self.wind_prev = np.zeros(3)
+        self.prev_prev = np.zeros(3)
+        self.rings = [np.zeros((size + 1, 3)) for size in (a, self.m, w, w, w)]
+        q_v, q_r = cfg.q_velocity_mps, cfg.q_rate_rad_s
+        self.q = (q_v, cfg.turbulence_q_velocity_per_mps, q_v**2,
+                  q_r, cfg.turbulence_q_rate_per_m, q_r**2)
+        self.floor = cfg.turbulence_floor_mps
+
+    def bind(self, meas: np.ndarray, cmd: np.ndarray, out: np.ndarray) -> tuple:
+        """The arguments of :func:`inputs_chunk` after ``k0, k1, base`` for these buffers
+        (the state arrays are updated in place, so a bound tuple stays valid)."""
+        return (meas, cmd, self.use_lag, self.lag_gain, self.lag_step, self.pos,
+                self.use_air, self.adaptive, self.wind_prev, self.prev_prev, *self.rings,
+                float(self.m), *self.q, self.floor, out)
+
+    def advance(self, k0: int, k1: int, meas: np.ndarray, cmd: np.ndarray, base: int,
+                out: np.ndarray) -> None:
+        inputs_chunk(k0, k1, base, *self.bind(meas, cmd, out))
 
 
 def model_inputs(meas: np.ndarray, cmd: np.ndarray, cfg, dt_s: float = 0.01) -> np.ndarray:
     """The model's inputs per step, ``[da, de, dr, throttle, wind_u, wind_v, wind_w,
     dq_vel, dq_rate]``: the commands (through the actuator model when ``cfg.actuator_tau_s``
     > 0); with ``cfg.air_relative`` the wind in body axes inferred from the previous
-    sample's measurements (what is known when the step is predicted); with adaptive process
-    noise the extra velocity and rate variance. ``cfg`` is a
+    sample's measurements (what is known when the step is predicted), averaged over
+    ``air_smooth_s``; with adaptive process noise the extra velocity and rate variance
+    (:func:`turbulence_intensity` states it). ``cfg`` is a
     :class:`fdd_harness.detectors.mmae.BankConfig` (any object with its fields)."""
-    from fdd_harness.model import wind_from_air_data
-    from fdd_harness.sensors import MX
-
+    meas = np.ascontiguousarray(meas, dtype=np.float64)
+    cmd = np.ascontiguousarray(cmd, dtype=np.float64)
     out = np.zeros((len(cmd), 9))
-    out[:, :4] = cmd
-    if cfg.actuator_tau_s > 0:
-        out[:, :3] = actuator_positions(out[:, :3], cfg.actuator_tau_s,
-                                        cfg.actuator_rate_limit_rad_s, dt_s)
-    adaptive = cfg.turbulence_q_velocity_per_mps > 0 or cfg.turbulence_q_rate_per_m > 0
-    if cfg.air_relative or adaptive:
-        if meas.shape[1] <= MX["beta_rad"]:
-            raise ValueError("air_relative and adaptive process noise need the measured "
-                             f"airspeed, alpha and beta (meas columns {MX['airspeed_mps']}-"
-                             f"{MX['beta_rad']}); got {meas.shape[1]} columns")
-        wind = wind_from_air_data(meas[:, :3], meas[:, MX["airspeed_mps"]],
-                                  meas[:, MX["alpha_rad"]], meas[:, MX["beta_rad"]])
-        prev = np.vstack([wind[:1], wind[:-1]])  # what is known when step k is predicted
-        if cfg.air_relative:  # smoothed: sensor noise is white, the wind is not
-            out[:, 4:7] = clf.moving_average(prev, max(1, int(round(cfg.air_smooth_s / dt_s))))
-        if adaptive:
-            sigma = turbulence_intensity(prev, cfg, dt_s)
-            for col, q, gain in ((7, cfg.q_velocity_mps, cfg.turbulence_q_velocity_per_mps),
-                                 (8, cfg.q_rate_rad_s, cfg.turbulence_q_rate_per_m)):
-                out[:, col] = (q + gain * sigma) ** 2 - q**2
-    return np.ascontiguousarray(out)
+    InputsState(cfg, dt_s, meas.shape[1]).advance(0, len(cmd), meas, cmd, 0, out)
+    return out
 
 
 def actuator_positions(cmd_rad: np.ndarray, tau_s: float, rate_limit_rad_s: float,
@@ -61,12 +183,15 @@ def actuator_positions(cmd_rad: np.ndarray, tau_s: float, rate_limit_rad_s: floa
 
 
 def turbulence_intensity(wind: np.ndarray, cfg, dt_s: float) -> np.ndarray:
-    """Causal turbulence intensity (m/s) from the inferred wind (n, 3): the std over the
-    last ``turbulence_window_s`` of the wind smoothed over ``turbulence_smooth_s`` (three
-    axes in quadrature), with what white sensor noise leaves in it taken out (its variance
-    per sample is half the mean squared step-to-step change, the turbulence barely moving
-    in one sample; smoothing over m samples leaves 1/m of it), less
-    ``turbulence_floor_mps``, never below 0."""
+    """Causal turbulence intensity (m/s) from the inferred wind (n, 3), the statement in
+    numpy of what :func:`inputs_chunk` computes: the std over the last
+    ``turbulence_window_s`` of the wind smoothed over ``turbulence_smooth_s`` (three axes in
+    quadrature), with what white sensor noise leaves in it taken out (its variance per
+    sample is half the mean squared step-to-step change, the turbulence barely moving in
+    one sample; smoothing over m samples leaves 1/m of it), less ``turbulence_floor_mps``,
+    never below 0."""
+    from fdd_harness import classifier as clf
+
     m = max(1, int(round(cfg.turbulence_smooth_s / dt_s)))
     w = max(2, int(round(cfg.turbulence_window_s / dt_s)))
     smooth = clf.moving_average(wind, m)

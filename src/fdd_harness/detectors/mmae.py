@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 
 import numba
 import numpy as np
@@ -162,11 +162,11 @@ class BankResult:
     maha: np.ndarray  # (n, K) r' S^-1 r per filter
     failed_at: int  # 0, or the step where a filter failed numerically
     modes: tuple[str, ...] = THREE_MODES
-    fused: np.ndarray = field(init=False)  # (n, 8): sum_i P_i x_i, filtered weights
+    fused: np.ndarray | None = None  # (n, 8): sum_i P_i x_i, filtered weights
 
     def __post_init__(self) -> None:
-        fused = np.einsum("nf,fns->ns", self.filtered, self.states[:, :, :M])
-        object.__setattr__(self, "fused", fused)
+        if self.fused is None:
+            object.__setattr__(self, "fused", fuse(self.filtered, self.states))
 
     def _surface(self, kind: int) -> np.ndarray:
         f = [MODE_KIND[m] for m in self.modes].index(kind)
@@ -234,14 +234,17 @@ def filter_index(kinds, kind):
 
 
 @numba.njit(cache=True)
-def mmae_chunk(k0, k1, meas, cmd, prm, dt, kinds, use_ekf, x, P, p, hist, run, Q, R, wm0,
-               wc0, wi, csq, use_alpha_term, floor, ratio_threshold, confirm_p, confirm_n,
-               cross_feed_estimates, states, raw, filt, dec, declared, repairs, maha_out):
+def mmae_chunk(k0, k1, base, meas, cmd, prm, dt, kinds, use_ekf, x, P, p, hist, run, Q, R,
+               wm0, wc0, wi, csq, use_alpha_term, floor, ratio_threshold, confirm_p,
+               confirm_n, cross_feed_estimates, states, raw, filt, dec, declared, repairs,
+               maha_out, fused):
     """Steps ``k0 <= k < k1`` of the bank, resumable: the filter means ``x`` (K, 10) and
     covariances ``P`` (K, 10, 10), the probabilities ``p`` (K), the moving-average history
     ``hist`` (window, K) and the confirmation run ``run`` = [mode, length] carry the state
-    from one chunk to the next, and the outputs are written in place. Returns 0, or the step
-    where a filter failed numerically. Chunks give the same numbers as one call."""
+    from one chunk to the next. Sample k is row ``k - base`` of the inputs (``meas``,
+    ``cmd``) and of the outputs, written in place (the whole record: base 0; online: one
+    row, base k). Returns 0, or the step where a filter failed numerically. Chunks give the
+    same numbers as one call."""
     nf = kinds.shape[0]
     ia = filter_index(kinds, 1)
     ie = filter_index(kinds, 2)
@@ -256,8 +259,9 @@ def mmae_chunk(k0, k1, meas, cmd, prm, dt, kinds, use_ekf, x, P, p, hist, run, Q
     logp = np.empty(nf)
     log2pi = math.log(2.0 * math.pi)
     for k in range(k0, k1):
-        other_a = cmd[k, 0]
-        other_e = cmd[k, 1]
+        i = k - base
+        other_a = cmd[i, 0]
+        other_e = cmd[i, 1]
         if cross_feed_estimates:  # latest estimates of the single-surface filters
             if ia >= 0:
                 other_a = x[ia, M]
@@ -266,26 +270,162 @@ def mmae_chunk(k0, k1, meas, cmd, prm, dt, kinds, use_ekf, x, P, p, hist, run, Q
         for f in range(nf):
             n = M if kinds[f] == 0 else (M + 2 if kinds[f] == 3 else M + 1)
             if use_ekf:
-                ok = ekf_step(x[f], P[f], n, kinds[f], cmd[k], other_a, other_e, meas[k],
+                ok = ekf_step(x[f], P[f], n, kinds[f], cmd[i], other_a, other_e, meas[i],
                               prm, dt, Q[f], R, sig, prop, L, work, xdot, res, S, ll)
             else:
-                ok = ukf_step(x[f], P[f], n, kinds[f], cmd[k], other_a, other_e, meas[k],
+                ok = ukf_step(x[f], P[f], n, kinds[f], cmd[i], other_a, other_e, meas[i],
                               prm, dt, Q[f], R, wm0[f], wc0[f], wi[f], csq[f], sig, prop, L,
                               work, xdot, res, S, ll)
             if not ok:
                 return k
-            maha_out[k, f] = ll[0]
-            repairs[k, f] = int(ll[2])
+            maha_out[i, f] = ll[0]
+            repairs[i, f] = int(ll[2])
             loglik = -0.5 * ll[0]
             if use_alpha_term:
                 loglik += -0.5 * ll[1] - 0.5 * M * log2pi
             logp[f] = math.log(p[f]) + loglik
-            for i in range(n):
-                states[f, k, i] = x[f, i]
-        declared[k] = chain_step(k, logp, p, floor, hist, filt[k], dec[k], run,
+            for j in range(n):
+                states[f, i, j] = x[f, j]
+        declared[i] = chain_step(k, logp, p, floor, hist, filt[i], dec[i], run,
                                  ratio_threshold, confirm_p, confirm_n)
-        raw[k] = p
+        raw[i] = p
+        fuse_row(filt, states, i, fused)
     return 0
+
+
+@numba.njit(cache=True)
+def fuse_row(filt, states, i, fused):
+    """Row ``i`` of the fused state: ``sum_f P_f x_f`` over the filters, with the filtered
+    probabilities (in filter order)."""
+    for s in range(M):
+        acc = 0.0
+        for f in range(filt.shape[1]):
+            acc += filt[i, f] * states[f, i, s]
+        fused[i, s] = acc
+
+
+def fuse(filtered: np.ndarray, states: np.ndarray) -> np.ndarray:
+    """The fused state per sample, ``sum_f P_f x_f`` with the filtered probabilities: (n, K)
+    and (K, n, 10) -> (n, 8) (:func:`fuse_row` per row: what the kernels write)."""
+    out = np.full((len(filtered), M), np.nan)
+    filt = np.ascontiguousarray(filtered)
+    sts = np.ascontiguousarray(states)
+    for i in range(len(filt)):
+        fuse_row(filt, sts, i, out)
+    return out
+
+
+class BankRunner:
+    """The bank's resumable state for one configuration: :meth:`start` on the first sample,
+    then :meth:`advance` over any further samples (the whole record in chunks, or one
+    sample at a time online: the same compiled loop either way)."""
+
+    method = "mmae_ukf"
+
+    def __init__(self, cfg: BankConfig, params: np.ndarray, dt_s: float) -> None:
+        if cfg.filter not in ("ukf", "ekf"):
+            raise ValueError(f"filter {cfg.filter!r}: expected 'ukf' or 'ekf'")
+        self.cfg, self.params, self.dt_s = cfg, params, float(dt_s)
+        self.method = "mmae_ekf" if cfg.filter == "ekf" else "mmae_ukf"
+        self.kinds, self.dims = cfg.kinds, cfg.dims
+        nf = len(cfg.modes)
+        self.Q, self.R = cfg.Q(), cfg.R()
+        self.P = cfg.P0()
+        self.x = np.zeros((nf, NMAX))
+        self.p = np.empty(nf)
+        self.hist = np.zeros((cfg.maf_window, nf))
+        self.run = np.zeros(2, dtype=np.int64)
+        self.weights = sigma_weights(self.dims, cfg.sigma_alpha, cfg.sigma_beta,
+                                     cfg.sigma_kappa)
+
+    def alloc(self, n: int) -> dict[str, np.ndarray]:
+        nf = len(self.cfg.modes)
+        return {"states": np.full((nf, n, NMAX), np.nan), "raw": np.full((n, nf), np.nan),
+                "filtered": np.full((n, nf), np.nan), "decided": np.full((n, nf), np.nan),
+                "declared": np.zeros(n, dtype=np.int64),
+                "repairs": np.zeros((n, nf), dtype=np.int64),
+                "maha": np.full((n, nf), np.nan), "fused": np.full((n, M), np.nan)}
+
+    def start(self, z0: np.ndarray, c0: np.ndarray, out: dict) -> None:
+        """Sample 0 (row 0 of ``out``): the filters at the first measurement, P = 1 on no
+        fault."""
+        self.x[:] = np.nan_to_num(initial_states(z0[None, :M], c0[None, :],
+                                                 self.cfg.modes), nan=0.0)
+        chain_start(self.cfg.probability_floor, self.p, self.hist, out["filtered"][0],
+                    out["decided"][0])
+        out["raw"][0] = self.p
+        for f, d in enumerate(self.dims):
+            out["states"][f, 0, :d] = self.x[f, :d]
+        fuse_row(out["filtered"], out["states"], 0, out["fused"])
+
+    kernel = staticmethod(mmae_chunk)
+
+    def bind(self, z: np.ndarray, c: np.ndarray, out: dict) -> tuple:
+        """The kernel's arguments after ``k0, k1, base`` for these buffers (state arrays
+        are updated in place, so the tuple stays valid: the online path binds it once)."""
+        cfg = self.cfg
+        return (z, c, self.params, self.dt_s, self.kinds, cfg.filter == "ekf", self.x,
+                self.P, self.p, self.hist, self.run, self.Q, self.R, *self.weights,
+                cfg.use_alpha_term, cfg.probability_floor, cfg.ratio_threshold,
+                cfg.confirm_probability, cfg.confirm_samples, cfg.cross_feed_estimates,
+                out["states"], out["raw"], out["filtered"], out["decided"], out["declared"],
+                out["repairs"], out["maha"], out["fused"])
+
+    def advance(self, k0: int, k1: int, base: int, z: np.ndarray, c: np.ndarray,
+                out: dict) -> int:
+        """Samples ``k0 <= k < k1`` (rows ``k - base`` of ``z``, ``c`` and ``out``; ``z``
+        the measurement rows, states first); returns 0 or the sample where a filter
+        failed."""
+        return self.kernel(k0, k1, base, *self.bind(z, c, out))
+
+    def bank_result(self, out: dict, failed_at: int) -> BankResult:
+        return BankResult(out["states"], out["raw"], out["filtered"], out["decided"],
+                          out["declared"], out["repairs"], out["maha"], int(failed_at),
+                          self.cfg.modes, out["fused"])
+
+    def result(self, out: dict, failed_at: int, wall_s: float) -> DetectorResult:
+        return as_result(self.bank_result(out, failed_at), self.method, self.cfg, wall_s)
+
+    def sample(self, out: dict, row: int) -> tuple:
+        """Row ``row`` of ``out`` as the online detector reports it: (declared, fused,
+        surfaces, raw, filtered, decided)."""
+        st = out["states"]
+        surf = {s: float(st[f, row, M]) for s, f in self.surface_rows}
+        return (self.cfg.modes[out["declared"][row]], out["fused"][row].copy(), surf,
+                out["raw"][row].copy(), out["filtered"][row].copy(),
+                out["decided"][row].copy())
+
+    @property
+    def surface_rows(self) -> list[tuple[str, int]]:
+        kinds = list(self.kinds)
+        return [(s, kinds.index(k)) for s, k in (("aileron", 1), ("elevator", 2)) if k in kinds]
+
+
+def prepare(record_meas: np.ndarray, record_cmd: np.ndarray, cfg: BankConfig,
+            dt_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """The measurements (n, >= 8: the states first) and the model inputs (n, 9) a detector
+    runs over."""
+    _check(record_meas, record_cmd)
+    z = np.ascontiguousarray(record_meas, dtype=np.float64)
+    c = model_inputs(np.asarray(record_meas, dtype=np.float64),
+                     np.asarray(record_cmd, dtype=np.float64), cfg, float(dt_s))
+    return z, c
+
+
+def drive(runner, z: np.ndarray, c: np.ndarray, chunk_steps: int = CHUNK_STEPS
+          ) -> tuple[dict, int]:
+    """A runner over a whole record in chunks of ``chunk_steps`` (Ctrl-C is seen between
+    chunks); returns its outputs and 0 or the sample where it failed."""
+    if chunk_steps < 1:
+        raise ValueError(f"chunk_steps {chunk_steps}: expected >= 1")
+    n = len(z)
+    out = runner.alloc(n)
+    runner.start(z[0], c[0], out)
+    for k0 in range(1, n, chunk_steps):
+        status = runner.advance(k0, min(n, k0 + chunk_steps), 0, z, c, out)
+        if status:
+            return out, int(status)
+    return out, 0
 
 
 def run_bank(meas: np.ndarray, cmd: np.ndarray, params: np.ndarray, dt_s: float,
@@ -293,45 +433,10 @@ def run_bank(meas: np.ndarray, cmd: np.ndarray, params: np.ndarray, dt_s: float,
     """The compiled bank over a whole record. ``meas[:, :8]`` are the measured states;
     ``cmd[k] = [da, de, dr, throttle]`` applied over (k-1, k]. Run in chunks of
     ``chunk_steps`` (the result does not depend on it)."""
-    _check(meas, cmd)
-    if chunk_steps < 1:
-        raise ValueError(f"chunk_steps {chunk_steps}: expected >= 1")
-    if cfg.filter not in ("ukf", "ekf"):
-        raise ValueError(f"filter {cfg.filter!r}: expected 'ukf' or 'ekf'")
-    z = np.ascontiguousarray(meas[:, :M], dtype=np.float64)
-    c = model_inputs(np.asarray(meas, dtype=np.float64), np.asarray(cmd, dtype=np.float64),
-                     cfg, float(dt_s))
-    n, nf = len(z), len(cfg.modes)
-    kinds, dims = cfg.kinds, cfg.dims
-    x = np.nan_to_num(initial_states(z, c, cfg.modes), nan=0.0)
-    P = cfg.P0()
-    Q, R = cfg.Q(), cfg.R()
-    states = np.full((nf, n, NMAX), np.nan)
-    raw = np.full((n, nf), np.nan)
-    filt = np.full((n, nf), np.nan)
-    dec = np.full((n, nf), np.nan)
-    declared = np.zeros(n, dtype=np.int64)
-    repairs = np.zeros((n, nf), dtype=np.int64)
-    maha = np.full((n, nf), np.nan)
-    p = np.empty(nf)
-    hist = np.zeros((cfg.maf_window, nf))
-    run = np.zeros(2, dtype=np.int64)
-    wm0, wc0, wi, csq = sigma_weights(dims, cfg.sigma_alpha, cfg.sigma_beta, cfg.sigma_kappa)
-    chain_start(cfg.probability_floor, p, hist, filt[0], dec[0])
-    raw[0] = p
-    for f in range(nf):
-        states[f, 0, :dims[f]] = x[f, :dims[f]]
-    status = 0
-    for k0 in range(1, n, chunk_steps):
-        status = mmae_chunk(k0, min(n, k0 + chunk_steps), z, c, params, float(dt_s), kinds,
-                            cfg.filter == "ekf", x, P, p, hist, run, Q, R, wm0, wc0, wi, csq,
-                            cfg.use_alpha_term, cfg.probability_floor, cfg.ratio_threshold,
-                            cfg.confirm_probability, cfg.confirm_samples,
-                            cfg.cross_feed_estimates, states, raw, filt, dec, declared,
-                            repairs, maha)
-        if status:
-            break
-    return BankResult(states, raw, filt, dec, declared, repairs, maha, int(status), cfg.modes)
+    runner = BankRunner(cfg, params, dt_s)
+    z, c = prepare(meas, cmd, cfg, dt_s)
+    out, status = drive(runner, z, c, chunk_steps)
+    return runner.bank_result(out, status)
 
 
 def run_reference(meas: np.ndarray, cmd: np.ndarray, params: np.ndarray, dt_s: float,

@@ -17,19 +17,19 @@ from dataclasses import replace
 import numba
 import numpy as np
 
-from fdd_harness.detectors.base import DetectorResult, Record, filter_name
-from fdd_harness.detectors.inputs import model_inputs
+from fdd_harness.detectors.base import ALL_MODES, DetectorResult, Record, filter_name
 from fdd_harness.detectors.kernels import NMAX, confirm_step, sigma_weights, ukf_step
-from fdd_harness.detectors.mmae import CHUNK_STEPS, BankConfig, _check
+from fdd_harness.detectors.mmae import CHUNK_STEPS, BankConfig, drive, prepare
 from fdd_harness.model import N_STATES
 
 M = N_STATES
 
 
 @numba.njit(cache=True)
-def surface_chunk(k0, k1, meas, cmd, prm, dt, x, P, Q, R, wm0, wc0, wi, csq, k_sigma,
+def surface_chunk(k0, k1, base, meas, cmd, prm, dt, x, P, Q, R, wm0, wc0, wi, csq, k_sigma,
                   min_offset, four_modes, confirm_n, run, states, z_score, declared, repairs):
-    """Steps ``k0 <= k < k1``, resumable (``x``, ``P``, ``run`` carry the state)."""
+    """Steps ``k0 <= k < k1`` (rows ``k - base``), resumable (``x``, ``P``, ``run`` carry
+    the state)."""
     sig = np.empty((2 * NMAX + 1, NMAX))
     prop = np.empty((2 * NMAX + 1, NMAX))
     L = np.empty((NMAX, NMAX))
@@ -40,20 +40,21 @@ def surface_chunk(k0, k1, meas, cmd, prm, dt, x, P, Q, R, wm0, wc0, wi, csq, k_s
     ll = np.empty(3)
     n = M + 2
     for k in range(k0, k1):
-        ok = ukf_step(x, P, n, 3, cmd[k], 0.0, 0.0, meas[k], prm, dt, Q, R, wm0, wc0, wi, csq,
+        i = k - base
+        ok = ukf_step(x, P, n, 3, cmd[i], 0.0, 0.0, meas[i], prm, dt, Q, R, wm0, wc0, wi, csq,
                       sig, prop, L, work, xdot, res, S, ll)
         if not ok:
             return k
-        repairs[k] = int(ll[2])
-        for i in range(n):
-            states[k, i] = x[i]
+        repairs[i] = int(ll[2])
+        for j in range(n):
+            states[i, j] = x[j]
         faulty_a = False
         faulty_e = False
         for s in range(2):
-            dev = x[M + s] - cmd[k, s]
+            dev = x[M + s] - cmd[i, s]
             sd = math.sqrt(max(P[M + s, M + s], 0.0))
             zz = abs(dev) / sd if sd > 0 else np.inf
-            z_score[k, s] = zz
+            z_score[i, s] = zz
             bad = zz > k_sigma and abs(dev) >= min_offset
             if s == 0:
                 faulty_a = bad
@@ -64,53 +65,75 @@ def surface_chunk(k0, k1, meas, cmd, prm, dt, x, P, Q, R, wm0, wc0, wi, csq, k_s
             if four_modes:
                 cur = 3
             else:
-                cur = 1 if z_score[k, 0] >= z_score[k, 1] else 2
+                cur = 1 if z_score[i, 0] >= z_score[i, 1] else 2
         elif faulty_a:
             cur = 1
         elif faulty_e:
             cur = 2
-        declared[k] = confirm_step(cur, run, confirm_n)
+        declared[i] = confirm_step(cur, run, confirm_n)
     return 0
+
+
+class SurfaceRunner:
+    """The surface estimator's resumable state (as :class:`mmae.BankRunner`'s)."""
+
+    method = "surface_estimate"
+
+    def __init__(self, cfg: BankConfig, params: np.ndarray, dt_s: float) -> None:
+        self.cfg, self.params, self.dt_s = cfg, params, float(dt_s)
+        self.four = "aileron+elevator" in cfg.modes
+        self.modes = ALL_MODES if self.four else ALL_MODES[:3]
+        full = replace(cfg, modes=ALL_MODES)  # the 10-state filter's Q and P0, as the bank's
+        self.P = full.P0()[3].copy()
+        self.Q, self.R = full.Q()[3], cfg.R()
+        w = sigma_weights(np.array([M + 2]), cfg.sigma_alpha, cfg.sigma_beta, cfg.sigma_kappa)
+        self.weights = tuple(float(v[0]) for v in w)
+        self.x = np.zeros(NMAX)
+        self.run = np.zeros(2, dtype=np.int64)
+
+    def alloc(self, n: int) -> dict[str, np.ndarray]:
+        return {"states": np.full((n, NMAX), np.nan), "z_score": np.zeros((n, 2)),
+                "declared": np.zeros(n, dtype=np.int64),
+                "repairs": np.zeros(n, dtype=np.int64)}
+
+    def start(self, z0: np.ndarray, c0: np.ndarray, out: dict) -> None:
+        self.x[:M] = z0[:M]
+        self.x[M:M + 2] = c0[:2]
+        out["states"][0] = self.x
+
+    kernel = staticmethod(surface_chunk)
+
+    def bind(self, z: np.ndarray, c: np.ndarray, out: dict) -> tuple:
+        cfg = self.cfg
+        return (z, c, self.params, self.dt_s, self.x, self.P, self.Q, self.R, *self.weights,
+                cfg.surface_k_sigma, math.radians(cfg.surface_min_offset_deg), self.four,
+                cfg.confirm_samples, self.run, out["states"], out["z_score"], out["declared"],
+                out["repairs"])
+
+    def advance(self, k0: int, k1: int, base: int, z: np.ndarray, c: np.ndarray,
+                out: dict) -> int:
+        return self.kernel(k0, k1, base, *self.bind(z, c, out))
+
+    def result(self, out: dict, failed_at: int, wall_s: float) -> DetectorResult:
+        st = out["states"]
+        return DetectorResult(
+            method=self.method, modes=self.modes, declared=out["declared"], fused=st[:, :M],
+            surfaces={"aileron": st[:, M], "elevator": st[:, M + 1]}, failed_at=int(failed_at),
+            repair_series={filter_name("ukf", "aileron+elevator"): out["repairs"]},
+            settings=self.cfg.settings(), wall_s=wall_s,
+            signals={"surface_z_aileron": out["z_score"][:, 0],
+                     "surface_z_elevator": out["z_score"][:, 1]})
+
+    def sample(self, out: dict, row: int) -> tuple:
+        st = out["states"][row]
+        return (self.modes[out["declared"][row]], st[:M].copy(),
+                {"aileron": float(st[M]), "elevator": float(st[M + 1])}, None, None, None)
 
 
 def detect(record: Record, cfg: BankConfig, params: np.ndarray,
            chunk_steps: int = CHUNK_STEPS) -> DetectorResult:
     t0 = time.perf_counter()
-    _check(record.meas, record.cmd)
-    z = np.ascontiguousarray(record.meas[:, :M], dtype=np.float64)
-    c = model_inputs(np.asarray(record.meas, dtype=np.float64),
-                     np.asarray(record.cmd, dtype=np.float64), cfg, float(record.dt_s))
-    n = len(z)
-    dual = ("none", "aileron", "elevator", "aileron+elevator")
-    x = np.zeros(NMAX)
-    x[:M] = z[0]
-    x[M:M + 2] = c[0, :2]
-    full = replace(cfg, modes=dual)  # the 10-state filter's Q and P0, as the bank's
-    P = full.P0()[3].copy()
-    Q = full.Q()[3]
-    R = cfg.R()
-    wm0, wc0, wi, csq = sigma_weights(np.array([M + 2]), cfg.sigma_alpha, cfg.sigma_beta,
-                                      cfg.sigma_kappa)
-    four = "aileron+elevator" in cfg.modes
-    states = np.full((n, NMAX), np.nan)
-    states[0] = x
-    z_score = np.zeros((n, 2))
-    declared = np.zeros(n, dtype=np.int64)
-    repairs = np.zeros(n, dtype=np.int64)
-    run = np.zeros(2, dtype=np.int64)
-    status = 0
-    for k0 in range(1, n, chunk_steps):
-        status = surface_chunk(k0, min(n, k0 + chunk_steps), z, c, params,
-                               float(record.dt_s), x, P, Q, R, wm0[0], wc0[0], wi[0], csq[0],
-                               cfg.surface_k_sigma, math.radians(cfg.surface_min_offset_deg),
-                               four, cfg.confirm_samples, run, states, z_score, declared,
-                               repairs)
-        if status:
-            break
-    modes = dual if four else dual[:3]
-    return DetectorResult(
-        method="surface_estimate", modes=modes, declared=declared, fused=states[:, :M],
-        surfaces={"aileron": states[:, M], "elevator": states[:, M + 1]},
-        failed_at=int(status), repair_series={filter_name("ukf", "aileron+elevator"): repairs},
-        settings=cfg.settings(), wall_s=time.perf_counter() - t0,
-        signals={"surface_z_aileron": z_score[:, 0], "surface_z_elevator": z_score[:, 1]})
+    runner = SurfaceRunner(cfg, params, record.dt_s)
+    z, c = prepare(record.meas, record.cmd, cfg, record.dt_s)
+    out, status = drive(runner, z, c, chunk_steps)
+    return runner.result(out, status, time.perf_counter() - t0)

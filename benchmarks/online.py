@@ -1,0 +1,57 @@
+"""The online detector's cost per sample against the whole-record path on the same record,
+in one process, for every method (robust preset, three modes). Prints a table, then one JSON
+object as its last line. Run: ``.venv/bin/python benchmarks/online.py``.
+Targets (the online issue): within 2x of the whole-record path, and under 20 us a sample.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+
+import numpy as np
+
+from fdd_harness.detectors import METHODS, Record, config_from, run_detector
+from fdd_harness.detectors.online import OnlineDetector
+from fdd_harness.faults import Fault
+from fdd_harness.flight import fly
+from fdd_harness.model import default_params
+from fdd_harness.plant import Plant
+from fdd_harness.scenario import FddCfg
+from fdd_harness.sensors import NoiseStd
+
+
+def main(repeats: int = 3) -> dict:
+    noise = NoiseStd(0.02, 0.02, 0.02)
+    rec = fly(Plant(), airspeed_mps=30.0, altitude_m=300.0, duration_s=60.0, targets=None,
+              gains=None, faults=[Fault("aileron", "lock_in_place", 30.0, 40.0,
+                                        position_rad=math.radians(3.0))],
+              noise=noise, seed_sequence=np.random.SeedSequence(0))
+    record = Record(rec.t_s, rec.meas, rec.cmd, 0.01)
+    params = default_params()
+    out = {}
+    print(f"{'method':18} {'whole us/step':>14} {'online us/step':>15} {'ratio':>6}")
+    for method in METHODS:
+        cfg = config_from(FddCfg.model_validate({"method": method}), noise)
+        whole = math.inf
+        online = math.inf
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            run_detector(method, record, cfg, params)
+            whole = min(whole, time.perf_counter() - t0)
+            det = OnlineDetector(method, cfg, params, 0.01, record.meas.shape[1])
+            t0 = time.perf_counter()
+            for k in range(record.n):
+                det.step(record.meas[k], record.cmd[k])
+            online = min(online, time.perf_counter() - t0)
+        w, o = 1e6 * whole / record.n, 1e6 * online / record.n
+        out[method] = {"whole_us_per_step": round(w, 2), "online_us_per_step": round(o, 2),
+                       "ratio": round(o / w, 2)}
+        print(f"{method:18} {w:14.1f} {o:15.1f} {o / w:6.2f}")
+    print(json.dumps(out))
+    return out
+
+
+if __name__ == "__main__":
+    main()

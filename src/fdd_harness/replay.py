@@ -1,0 +1,275 @@
+"""Replay of recorded logs: the detectors over a flight log, scored when the truth is known.
+
+The log format (docs/replay.md) is the replay part of our own ``timeseries.csv``, so every
+run's output replays, and a user converts their own log to it:
+
+- ``t_s``: sample times, strictly increasing at one constant step (the detector's ``dt_s``);
+- ``meas_u_mps`` ... ``meas_theta_rad``: the measured states (body velocities over the
+  ground, rates, roll and pitch; :data:`fdd_harness.model.STATE_NAMES`);
+- ``meas_airspeed_mps``, ``meas_alpha_rad``, ``meas_beta_rad``: the air data (needed by a
+  detector that uses them: the robust preset; the paper preset runs without);
+- ``aileron_cmd_rad``, ``elevator_cmd_rad``, ``rudder_cmd_rad`` (or ``*_cmd_deg``) and
+  ``throttle_cmd`` (0..1): the commands, row k applied over (t[k-1], t[k]];
+- optional ``true_mode`` (``none``, ``aileron``, ``elevator``, ``aileron+elevator``): the truth
+  to score against when no ``--scenario`` gives fault windows.
+
+Missing columns, non-numeric or empty cells, time that does not increase or whose step is
+not constant, and a step other than the scenario's ``dt_s`` are refused, naming the column
+and row (a log must be resampled to a constant step by its owner: nothing is resampled here,
+silently or not).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from types import SimpleNamespace
+from typing import Any
+
+import numpy as np
+
+from fdd_harness.detectors import Record, run_detector
+from fdd_harness.detectors.base import ALL_MODES
+from fdd_harness.model import STATE_NAMES, default_params
+from fdd_harness.scoring import MODE_SURFACES, mode_surfaces, score_run
+
+STATE_COLUMNS = tuple(f"meas_{n}" for n in STATE_NAMES)
+AIR_COLUMNS = ("meas_airspeed_mps", "meas_alpha_rad", "meas_beta_rad")
+COMMAND_SURFACES = ("aileron", "elevator", "rudder")
+MAX_LOG_BYTES = 2_000_000_000
+MAX_ROWS = 400_000  # as a scenario's steps
+DT_TOLERANCE_S = 1e-6  # a step may differ from the log's step by this (times as printed)
+
+
+class LogError(ValueError):
+    """A log that cannot be replayed: every problem found, each naming the file, column and
+    row."""
+
+    def __init__(self, errors: list[str]) -> None:
+        super().__init__("; ".join(errors))
+        self.errors = errors
+
+
+@dataclass(frozen=True)
+class Log:
+    record: Record
+    true_mode: np.ndarray | None
+    has_air_data: bool
+    rows: int
+
+
+def _row(i: int) -> str:
+    return f"row {i + 1} (line {i + 2})"
+
+
+def read_log(path: str | Path) -> Log:
+    """Read and check a log (module docstring); raises :class:`LogError`."""
+    import pandas as pd
+
+    p = Path(path)
+    where = str(p)
+    if not p.is_file():
+        raise LogError([f"{where}: no such file"])
+    if p.stat().st_size > MAX_LOG_BYTES:
+        raise LogError([f"{where}: larger than {MAX_LOG_BYTES} bytes"])
+    with p.open("rb") as fh:
+        head = fh.read(4096)
+    if b"\x00" in head:
+        raise LogError([f"{where}: binary data (NUL bytes); expected a CSV text file"])
+    try:
+        df = pd.read_csv(p, dtype=str, keep_default_na=False, nrows=MAX_ROWS + 1,
+                         encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise LogError([f"{where}: not UTF-8 text (byte {exc.start})"]) from None
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, ValueError) as exc:
+        msg = str(exc).strip().splitlines()[0][:160] if str(exc).strip() else "empty"
+        raise LogError([f"{where}: not a CSV table ({msg})"]) from None
+    if len(df) > MAX_ROWS:
+        raise LogError([f"{where}: more than {MAX_ROWS} rows; split the log"])
+    if len(df) < 2:
+        raise LogError([f"{where}: {len(df)} data rows; expected at least 2"])
+    cols = set(df.columns)
+    need = ["t_s", *STATE_COLUMNS, "throttle_cmd"]
+    missing = [c for c in need if c not in cols]
+    cmd_cols = []
+    for s in COMMAND_SURFACES:
+        if f"{s}_cmd_rad" in cols:
+            cmd_cols.append((f"{s}_cmd_rad", 1.0))
+        elif f"{s}_cmd_deg" in cols:
+            cmd_cols.append((f"{s}_cmd_deg", np.pi / 180.0))
+        else:
+            missing.append(f"{s}_cmd_rad (or {s}_cmd_deg)")
+    if missing:
+        raise LogError([f"{where}: missing column(s) {', '.join(missing)} (the log format: "
+                        "docs/replay.md)"])
+    air = all(c in cols for c in AIR_COLUMNS)
+    numeric = ["t_s", *STATE_COLUMNS, *(c for c, _ in cmd_cols), "throttle_cmd",
+               *(AIR_COLUMNS if air else ())]
+    values = {}
+    errors = []
+    for c in numeric:
+        text = df[c]
+        arr = pd.to_numeric(text, errors="coerce").to_numpy(dtype=float)
+        bad = np.flatnonzero(~np.isfinite(arr))
+        if len(bad):
+            i = int(bad[0])
+            cell = text.iloc[i]
+            what = "empty" if cell.strip() == "" else f"{cell[:30]!r}"
+            errors.append(f"{where}: column {c}, {_row(i)}: {what}; expected a finite number"
+                          + (f" ({len(bad)} such rows)" if len(bad) > 1 else ""))
+        values[c] = arr
+    if errors:
+        raise LogError(errors)
+    for c in numeric:  # the exact values: Python's float() rounds correctly, so every bit
+        values[c] = np.array([float(x) for x in df[c].tolist()])  # we wrote comes back
+    t = values["t_s"]
+    step = np.diff(t)
+    if (step <= 0).any():
+        i = int(np.flatnonzero(step <= 0)[0]) + 1
+        raise LogError([f"{where}: column t_s, {_row(i)}: {float(t[i])!r} after {float(t[i - 1])!r}; "
+                        "expected strictly increasing times"])
+    dt = float(np.median(step))
+    off = np.flatnonzero(np.abs(step - dt) > DT_TOLERANCE_S)
+    if len(off):
+        i = int(off[0]) + 1
+        raise LogError([f"{where}: column t_s, {_row(i)}: step {step[i - 1]:.6g} s where the "
+                        f"log's step is {dt:.6g} s ({len(off)} such steps); expected a "
+                        "constant sample time: resample the log to one step first"])
+    true_mode = None
+    if "true_mode" in cols:
+        tm = df["true_mode"].to_numpy(dtype=object)
+        bad = [i for i, m in enumerate(tm) if m not in ALL_MODES]
+        if bad:
+            raise LogError([f"{where}: column true_mode, {_row(bad[0])}: {str(tm[bad[0]])[:30]!r}"
+                            f"; expected one of {list(ALL_MODES)}"])
+        true_mode = tm
+    meas = np.column_stack([values[c] for c in STATE_COLUMNS]
+                           + ([values[c] for c in AIR_COLUMNS] if air else []))
+    cmd = np.column_stack([values[c] * scale for c, scale in cmd_cols]
+                          + [values["throttle_cmd"]])
+    return Log(Record(t, np.ascontiguousarray(meas), np.ascontiguousarray(cmd), dt),
+               true_mode, air, len(df))
+
+
+def default_scenario(log: Log, where: str):
+    """The scenario a replay without ``--scenario`` uses: the default detector (the robust
+    preset) at the log's step, ``report`` defaults (the first 10 s not scored, or the first
+    half of a shorter log)."""
+    from fdd_harness.scenario import DT_RANGE_S, MAX_DURATION_S, validate_mapping
+
+    dt = round(log.record.dt_s, 9)
+    if not DT_RANGE_S[0] <= dt <= DT_RANGE_S[1]:
+        raise LogError([f"{where}: column t_s: step {dt:g} s; the detectors run at "
+                        f"{DT_RANGE_S[0]} to {DT_RANGE_S[1]} s (resample the log)"])
+    span = float(log.record.t_s[-1] - log.record.t_s[0])
+    duration = min(max(1.0, span), MAX_DURATION_S)
+    return validate_mapping({"name": "replay", "duration_s": duration, "dt_s": dt,
+                             "report": {"skip_initial_s": min(10.0, duration / 2)}}, where)
+
+
+def faults_from_true_mode(t_s: np.ndarray, true_mode: np.ndarray) -> list[SimpleNamespace]:
+    """Fault windows from a ``true_mode`` column: per surface, each maximal run of samples
+    whose true mode names it, ``[t_first, t_after_last)`` (the run's last sample ends a
+    window still open)."""
+    out = []
+    for surf in MODE_SURFACES:
+        on = np.array([surf in mode_surfaces(str(m)) for m in true_mode])
+        k = 0
+        n = len(on)
+        while k < n:
+            if not on[k]:
+                k += 1
+                continue
+            j = k
+            while j + 1 < n and on[j + 1]:
+                j += 1
+            end = t_s[j + 1] if j + 1 < n else t_s[-1]
+            if end > t_s[k]:
+                out.append(SimpleNamespace(surface=surf, kind="from true_mode",
+                                           start_s=float(t_s[k]), end_s=float(end)))
+            k = j + 1
+    out.sort(key=lambda f: f.start_s)
+    return out
+
+
+def replay(log_path: str | Path, scn, *, scenario_file: str | None = None) -> tuple[dict, dict]:
+    """Run the scenario's detectors (``scn``: a :class:`fdd_harness.scenario.Scenario`, its
+    ``fdd`` and ``compare``) over the log; returns the summary and the declarations table
+    (named columns). Scored against the scenario's faults when it has some, else against
+    the log's ``true_mode``, else not scored (declarations only)."""
+    from fdd_harness.scenario import file_sha256
+    from fdd_harness.simulate import detector_configs, versions
+
+    t0 = time.perf_counter()
+    log = read_log(log_path)
+    rec = log.record
+    if abs(rec.dt_s - scn.dt_s) > DT_TOLERANCE_S:
+        raise LogError([f"{log_path}: column t_s: the log's step is {rec.dt_s:.6g} s, the "
+                        f"detectors' (the scenario's dt_s) {scn.dt_s:.6g} s; expected the "
+                        "same (resample the log, or give a scenario with its dt_s)"])
+    rec = Record(rec.t_s, rec.meas, rec.cmd, scn.dt_s)
+    dets = detector_configs(scn)
+    if not log.has_air_data:
+        users = [name for name, _, cfg in dets
+                 if cfg.air_relative or cfg.turbulence_q_velocity_per_mps > 0
+                 or cfg.turbulence_q_rate_per_m > 0]
+        if users:
+            raise LogError([f"{log_path}: missing column(s) {', '.join(AIR_COLUMNS)}: "
+                            f"detector(s) {', '.join(users)} use the air data (the robust "
+                            "preset); add them, or replay with fdd: {preset: paper}"])
+    if scn.faults:
+        faults, truth = scn.fault_list(), "scenario"
+    elif log.true_mode is not None:
+        faults, truth = faults_from_true_mode(rec.t_s, log.true_mode), "true_mode"
+    else:
+        faults, truth = None, None
+    params = default_params()
+    table: dict[str, np.ndarray] = {"t_s": rec.t_s}
+    detectors = {}
+    primary = None
+    for name, method, cfg in dets:
+        res = run_detector(method, rec, cfg, params)
+        key = "declared_mode" if primary is None else f"declared_mode_{name}"
+        table[key] = res.declared_modes
+        entry: dict[str, Any] = {"method": method, "modes": list(res.modes),
+                                 "status": "failed" if res.failed_at else "ok", **res.cost()}
+        if res.failed_at:
+            entry["reason"] = f"non-finite covariance at t = {rec.t_s[res.failed_at]:.2f} s"
+        if faults is not None:
+            entry.update(score_run(rec.t_s, res.declared_modes, faults,
+                                   skip_initial_s=scn.report.skip_initial_s,
+                                   clear_grace_s=scn.report.clear_grace_s))
+        else:
+            from fdd_harness.scoring import declaration_spans
+
+            entry["declarations"] = [s.as_dict() for s in
+                                     declaration_spans(rec.t_s, res.declared_modes)
+                                     if s.mode != "none"]
+        entry["settings"] = res.settings
+        detectors[name] = entry
+        primary = primary or name
+    if log.true_mode is not None:
+        table["true_mode"] = log.true_mode
+    elif faults:
+        from fdd_harness.scoring import true_modes
+
+        table["true_mode"] = true_modes(rec.t_s, faults)
+    head = detectors[primary]
+    summary: dict[str, Any] = {
+        "kind": "replay", "log_file": str(log_path), "log_sha256": file_sha256(log_path),
+        "rows": log.rows, "dt_s": scn.dt_s, "t_start_s": float(rec.t_s[0]),
+        "t_end_s": float(rec.t_s[-1]), "air_data": log.has_air_data,
+        "scenario": scn.name, "scenario_file": scenario_file,
+        "scenario_sha256": file_sha256(scenario_file) if scenario_file else None,
+        "preset": scn.fdd.preset, "scored_against": truth, "versions": versions(),
+        "status": head["status"],
+    }
+    for k in ("faults", "overlaps", "false_alarms", "false_alarm_count", "false_alarm_time_s",
+              "flown_s", "agreement", "declarations"):
+        if k in head:
+            summary[k] = head[k]
+    summary["detectors"] = detectors
+    summary["config"] = scn.effective()
+    summary["wall_s"] = round(time.perf_counter() - t0, 3)
+    return summary, table

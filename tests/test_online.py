@@ -1,0 +1,90 @@
+"""The estimator online: fed one sample at a time it gives the whole-record path's results,
+bit for bit, for every detector."""
+
+import math
+
+import numpy as np
+import pytest
+
+from fdd_harness.detectors import METHODS, Record, config_from, run_detector
+from fdd_harness.detectors.inputs import model_inputs, turbulence_intensity
+from fdd_harness.detectors.online import OnlineDetector, run_online
+from fdd_harness.faults import Fault
+from fdd_harness.flight import fly
+from fdd_harness.model import default_params, wind_from_air_data
+from fdd_harness.scenario import FddCfg
+from fdd_harness.sensors import MX, NoiseStd
+
+FOUR = ["none", "aileron", "elevator", "aileron+elevator"]
+
+
+def _flight(turbulence: bool) -> Record:
+    from fdd_harness.air import Air, Turbulence
+    from fdd_harness.plant import Plant
+
+    rec = fly(Plant(), airspeed_mps=30.0, altitude_m=300.0, duration_s=20.0, targets=None,
+              gains=None, faults=[Fault("aileron", "lock_in_place", 10.0, 16.0,
+                                        position_rad=math.radians(3.0))],
+              noise=NoiseStd(0.02, 0.02, 0.02), seed_sequence=np.random.SeedSequence(3),
+              air=Air(wind_ned_mps=(3.0, -2.0, 0.0),
+                      turbulence=Turbulence("light", 7.7) if turbulence else None))
+    return Record(rec.t_s, rec.meas, rec.cmd, 0.01)
+
+
+@pytest.fixture(scope="module")
+def record():
+    """Steady wind (risen by 5 s), a 3 deg aileron lock over [10, 16] s."""
+    return _flight(False)
+
+
+@pytest.fixture(scope="module")
+def rough():
+    """The same in light turbulence (the adaptive process noise at work)."""
+    return _flight(True)
+
+
+@pytest.mark.parametrize("air", ["record", "rough"])
+@pytest.mark.parametrize("modes", [FOUR[:3], FOUR])
+@pytest.mark.parametrize("method", METHODS)
+def test_online_equals_the_whole_record_bit_for_bit(request, air, method, modes):
+    record = request.getfixturevalue(air)
+    cfg = config_from(FddCfg.model_validate({"method": method, "modes": modes}),
+                      NoiseStd(0.02, 0.02, 0.02))
+    assert cfg.air_relative and cfg.turbulence_q_velocity_per_mps > 0  # the robust inputs
+    whole = run_detector(method, record, cfg, default_params())
+    online = run_online(method, record, cfg, default_params())
+    assert len(online) == record.n
+    np.testing.assert_array_equal([s.declared for s in online], whole.declared_modes)
+    np.testing.assert_array_equal(np.array([s.fused for s in online]), whole.fused)
+    for surf, est in whole.surfaces.items():
+        np.testing.assert_array_equal([s.surfaces[surf] for s in online], est)
+    for stage, arr in whole.probabilities.items():
+        np.testing.assert_array_equal(np.array([getattr(s, stage) for s in online]), arr)
+    if air == "record":  # the compared stretch is not idle: a fault is declared
+        assert (whole.declared_modes != "none").any()
+
+
+def test_compiled_inputs_equal_their_numpy_statement(rough):
+    """The compiled running sums are the numpy moving averages (docs/estimator.md)."""
+    from fdd_harness import classifier as clf
+
+    cfg = config_from(FddCfg.model_validate({}), NoiseStd(0.02, 0.02, 0.02))
+    c = model_inputs(rough.meas, rough.cmd, cfg, 0.01)
+    m = rough.meas
+    wind = wind_from_air_data(m[:, :3], m[:, MX["airspeed_mps"]], m[:, MX["alpha_rad"]],
+                              m[:, MX["beta_rad"]])
+    prev = np.vstack([wind[:1], wind[:-1]])
+    np.testing.assert_array_equal(
+        c[:, 4:7], clf.moving_average(prev, int(round(cfg.air_smooth_s / 0.01))))
+    sigma = turbulence_intensity(prev, cfg, 0.01)
+    q = cfg.q_velocity_mps
+    np.testing.assert_array_equal(c[:, 7], (q + cfg.turbulence_q_velocity_per_mps * sigma)**2
+                                  - q**2)
+    assert sigma.max() > 0  # the turbulence is seen
+
+
+def test_online_refuses_a_sample_of_the_wrong_shape(record):
+    cfg = config_from(FddCfg.model_validate({}), NoiseStd(0.02, 0.02, 0.02))
+    det = OnlineDetector("mmae_ukf", cfg, default_params(), 0.01)
+    with pytest.raises(ValueError):
+        det.step(record.meas[0, :5], record.cmd[0])

@@ -40,6 +40,40 @@ class AutopilotGains:
 
 
 @dataclass(frozen=True)
+class Reconfiguration:
+    """What the autopilot does once the estimator confirms a fault (docs/autopilot.md,
+    "Reconfiguration"): it reads only the declared mode and the estimated surfaces.
+
+    Declarations before ``arm_after_s`` are ignored; the reconfiguration latches at the first
+    one after, and a later declaration of the other surface adds it. Aileron fault: roll
+    moves to the rudder, through the airframe's dihedral (sideslip
+    rolls it): the rudder makes up what the aileron does not do, ``rudder =
+    rudder_per_aileron * (aileron command - estimated aileron)`` (the estimated surface as a
+    known disturbance), the yaw damper off. Elevator fault: altitude moves to the throttle
+    (an altitude PID on throttle, damped by pitch rate); the airspeed is what the stuck
+    elevator trims to. Both: both. Then a controlled descent: wings level, the altitude
+    target falling at ``descent_rate_mps`` to ``floor_altitude_m`` (toward a forced landing;
+    the simulation holds there), the airspeed target ``glide_airspeed_mps`` when given.
+    """
+
+    #: rudder (rad) that rolls the aircraft as one rad of aileron does: -1.25 measured on
+    #: our airframe at 30 m/s (+5 deg rudder: -0.36 rad/s roll rate; +2 deg aileron: +0.18)
+    rudder_per_aileron: float = -1.25
+    #: declarations before this time are ignored: the estimator's start-up transient (what
+    #: scoring skips, ``report.skip_initial_s``)
+    arm_after_s: float = 10.0
+    descent_rate_mps: float = 1.0
+    floor_altitude_m: float = 100.0
+    glide_airspeed_mps: float | None = None
+    throttle_altitude: PID = field(default_factory=lambda: PID(0.03, 0.003, 0.0, 0.3))
+    # throttle per rad/s of pitch rate and per rad of pitch above its trim: the phugoid
+    # damped on the throttle (chosen on three elevator locks, -4, 0 and +4 deg at 30 m/s,
+    # seed 1; 0.3 and 0 left the 0 deg lock pitching past 45 deg)
+    throttle_per_pitch_rate: float = 3.0
+    throttle_per_pitch: float = 3.0
+
+
+@dataclass(frozen=True)
 class Targets:
     airspeed_mps: float
     altitude_m: float
@@ -50,8 +84,17 @@ class Autopilot:
     """Stateful PID controller; :meth:`command` is called once per sample."""
 
     def __init__(self, trim: Trim, targets: Targets, dt_s: float,
-                 gains: AutopilotGains | None = None) -> None:
+                 gains: AutopilotGains | None = None,
+                 reconfiguration: Reconfiguration | None = None) -> None:
         self.gains = gains or AutopilotGains()
+        self.reconfiguration = reconfiguration
+        #: the fault mode the autopilot has reconfigured for (None: not), latched at the
+        #: first confirmed declaration, and when (seconds of flight, the step count * dt)
+        self.fault_mode: str | None = None
+        self.engaged_step: int | None = None
+        self._step = 0
+        self._i_thr_alt = 0.0
+        self._descent_from_m = 0.0
         self.targets = targets
         self.dt_s = dt_s
         self.trim = trim
@@ -74,9 +117,30 @@ class Autopilot:
         return acc
 
     def command(self, phi_rad: float, theta_rad: float, p_rad_s: float, q_rad_s: float,
-                r_rad_s: float, airspeed_mps: float, altitude_m: float) -> Commands:
-        """The commands for the next step from this step's measurements. Written flat (one
-        call a sample, in the flight loop); the same arithmetic as the PID form above."""
+                r_rad_s: float, airspeed_mps: float, altitude_m: float,
+                declared: str = "none", aileron_est_rad: float | None = None) -> Commands:
+        """The commands for the next step from this step's measurements (and, with a
+        :class:`Reconfiguration`, the estimator's declared mode and aileron estimate).
+        Written flat (one call a sample, in the flight loop); the same arithmetic as the
+        PID form above."""
+        rc = self.reconfiguration
+        self._step += 1
+        if (rc is not None and declared != "none"
+                and (self._step - 1) * self.dt_s >= rc.arm_after_s - 1e-9):
+            # latched, and cumulative: a later declaration of another surface adds it
+            had = set() if self.fault_mode is None else set(self.fault_mode.split("+"))
+            now = had | set(declared.split("+"))
+            if self.fault_mode is None:
+                self.engaged_step = self._step
+                self._descent_from_m = self._h_filt_m
+                self.targets = Targets(
+                    airspeed_mps=rc.glide_airspeed_mps or self.targets.airspeed_mps,
+                    altitude_m=self.targets.altitude_m, roll_rad=0.0)
+            self.fault_mode = "+".join(m for m in ("aileron", "elevator") if m in now)
+        if self.fault_mode is not None:
+            down = rc.descent_rate_mps * (self._step - self.engaged_step) * self.dt_s
+            self.targets = Targets(self.targets.airspeed_mps,
+                                   max(rc.floor_altitude_m, self._descent_from_m - down), 0.0)
         g, t, dt, tr = self.gains, self.targets, self.dt_s, self.trim
         integ = self._integrate
         # roll hold
@@ -104,6 +168,18 @@ class Autopilot:
         thr = tr.throttle + spd.kp * ev + spd.ki * self._i_speed
         # yaw damper (positive rudder yaws nose-left on this airframe)
         dr = self._trim_rad[2] + g.yaw_damper_rad_per_rad_s * r_rad_s
+        mode = self.fault_mode
+        if mode is not None:
+            if "aileron" in mode:  # roll on the rudder: what the aileron does not do
+                da_c = min(max(da, -_AIL), _AIL)
+                got = da_c if aileron_est_rad is None else aileron_est_rad
+                dr = self._trim_rad[2] + rc.rudder_per_aileron * (da_c - got)
+            if "elevator" in mode:  # altitude on the throttle, pitch rate damped
+                ta = rc.throttle_altitude
+                self._i_thr_alt = integ(self._i_thr_alt, eh, ta.ki, dt, ta.integral_limit)
+                thr = tr.throttle + ta.kp * eh + ta.ki * self._i_thr_alt \
+                    - rc.throttle_per_pitch_rate * q_rad_s \
+                    - rc.throttle_per_pitch * (theta_rad - self._theta_trim_rad)
         return Commands(min(max(da, -_AIL), _AIL), min(max(de, -_ELEV), _ELEV),
                         min(max(dr, -_RUD), _RUD), min(max(thr, 0.0), 1.0))
 

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fdd_harness.air import STILL_AIR, Air
-from fdd_harness.autopilot import Autopilot, AutopilotGains, Targets
+from fdd_harness.autopilot import Autopilot, AutopilotGains, Reconfiguration, Targets
 from fdd_harness.faults import Fault, FaultSchedule
 from fdd_harness.plant import TRUTH_NAMES, TX, Commands, Plant, Trim
 from fdd_harness.sensors import MX, NoiseStd, Sensors
@@ -38,6 +38,9 @@ class FlightRecord:
     cmd: np.ndarray  # (n, 4)
     trim: Trim
     status: str  # "ok" or why the flight ended early
+    #: with an online detector: the autopilot's reconfiguration (mode, engaged_at_s), or
+    #: None when it never engaged
+    reconfiguration: dict | None = None
 
     @property
     def n(self) -> int:
@@ -57,13 +60,20 @@ class TargetChange:
 def fly(plant: Plant, *, airspeed_mps: float, altitude_m: float, duration_s: float,
         targets: Targets | None, gains: AutopilotGains | None, faults: list[Fault],
         noise: NoiseStd, seed_sequence: np.random.SeedSequence, air: Air = STILL_AIR,
-        schedule: Sequence[TargetChange] = ()) -> FlightRecord:
+        schedule: Sequence[TargetChange] = (), detector=None,
+        reconfiguration: Reconfiguration | None = None) -> FlightRecord:
     """Trim (in still air), then fly ``duration_s`` at the plant's sample time in ``air``
     (the steady wind rising to its value over the first ``WIND_RAMP_S``), the autopilot's
     targets changing as ``schedule`` says.
 
     ``seed_sequence`` gives three child streams: sensors, fault motions, turbulence (the
     third is drawn only when there is turbulence, so still-air runs are as before).
+
+    With ``detector`` (an :class:`fdd_harness.detectors.online.OnlineDetector`) and
+    ``reconfiguration``, the estimator runs during the flight: each sample's measurement
+    and command go to it before the autopilot computes the next command, and the
+    autopilot reconfigures on its first confirmed declaration. Without, data flow one way
+    (the estimator runs over the finished record) and nothing changes.
     """
     sensor_seed, fault_seed = seed_sequence.spawn(2)
     dt = plant.dt_s
@@ -78,7 +88,8 @@ def fly(plant: Plant, *, airspeed_mps: float, altitude_m: float, duration_s: flo
     gusts = sorted(air.gusts, key=lambda g: g.start_s)
     changes = sorted(schedule, key=lambda c: c.at_s)
     targets = targets or Targets(airspeed_mps=airspeed_mps, altitude_m=altitude_m)
-    ap = Autopilot(trim, targets, dt, gains)
+    ap = Autopilot(trim, targets, dt, gains,
+                   reconfiguration if detector is not None else None)
     schedule = FaultSchedule(faults, np.random.default_rng(fault_seed))
     sensors = Sensors(noise, np.random.default_rng(sensor_seed))
 
@@ -107,7 +118,13 @@ def fly(plant: Plant, *, airspeed_mps: float, altitude_m: float, duration_s: flo
         while gusts and t[k - 1] >= gusts[0].start_s - 1e-9:
             plant.start_gust(gusts.pop(0))
         tr, nz = truth[k - 1].tolist(), noise[k - 1].tolist()
-        c = ap.command(*[tr[i] + nz[j] for i, j in ap_in])
+        if detector is None:
+            c = ap.command(*[tr[i] + nz[j] for i, j in ap_in])
+        else:  # sample k - 1 to the estimator, its verdict to the autopilot
+            est = detector.step(sensors.measure_all(truth[k - 1:k], noise[k - 1:k])[0],
+                                cmd[k - 1])
+            c = ap.command(*[tr[i] + nz[j] for i, j in ap_in], declared=est.declared,
+                           aileron_est_rad=est.surfaces.get("aileron"))
         if schedule.faults:
             hooks = schedule.hooks(t[k - 1], truth[k - 1])
             if hooks:
@@ -119,5 +136,9 @@ def fly(plant: Plant, *, airspeed_mps: float, altitude_m: float, duration_s: flo
             status = f"{status} at t = {t[k]:.2f} s"
             break
     meas = sensors.measure_all(truth[:last], noise[:last])
+    reconf = None
+    if ap.fault_mode is not None:  # engaged at the command for step engaged_step
+        reconf = {"mode": ap.fault_mode,
+                  "engaged_at_s": round(float(t[ap.engaged_step - 1]), 6)}
     return FlightRecord(t_s=t[:last], truth=truth[:last], meas=meas, cmd=cmd[:last],
-                        trim=trim, status=status)
+                        trim=trim, status=status, reconfiguration=reconf)

@@ -111,10 +111,23 @@ class ScheduleEntry(_Strict):
         return self
 
 
+class ReconfigurationCfg(_Strict):
+    """The descent after a reconfiguration (docs/autopilot.md)."""
+
+    descent_rate_mps: float = Field(1.0, ge=0, le=10)
+    floor_altitude_m: float = Field(100.0, ge=10, le=10_000)
+    glide_airspeed_mps: float | None = Field(None, ge=15, le=70)
+
+
 class AutopilotCfg(_Strict):
     targets: TargetsCfg = TargetsCfg()
     gains: GainsCfg = GainsCfg()
     schedule: list[ScheduleEntry] = Field([], max_length=1000)
+    #: on a confirmed declaration of the primary detector (run online during the flight),
+    #: fly on what the estimator knows (docs/autopilot.md); False: detection open loop, as
+    #: the paper measures it
+    reconfigure: bool = False
+    reconfiguration: ReconfigurationCfg = ReconfigurationCfg()
 
     @model_validator(mode="after")
     def _in_order(self) -> AutopilotCfg:

@@ -357,6 +357,58 @@ def score_run(t_s: np.ndarray, declared: Sequence[str] | np.ndarray, faults: Seq
     }
 
 
+#: A stable attitude: bank within this and roll and pitch rates within STABLE_RATE_DPS,
+#: held for STABLE_HOLD_S.
+STABLE_BANK_DEG = 10.0
+STABLE_RATE_DPS = 5.0
+STABLE_HOLD_S = 2.0
+
+
+def flight_outcome(t_s: np.ndarray, truth: np.ndarray, faults: Sequence[Any], status: str,
+                   reconfiguration: Mapping[str, Any] | None, start_altitude_m: float
+                   ) -> dict[str, Any]:
+    """What a fault cost the aircraft (from the true states, after the first fault onset):
+    ``lost`` (the plant left its envelope: the run's status says where), the altitude lost
+    from the start, peak bank and pitch, and with a reconfiguration the time from it to a
+    stable attitude (bank within 10 deg, roll and pitch rates within 5 deg/s, for 2 s;
+    None: never)."""
+    from fdd_harness.plant import TX
+
+    onsets = [float(f.start_s) for f in faults]
+    t0 = min(onsets) if onsets else None
+    out: dict[str, Any] = {"lost": status != "ok", "status": status,
+                           "reconfigured": reconfiguration is not None,
+                           "reconfigured_as": (reconfiguration or {}).get("mode"),
+                           "reconfigured_at_s": (reconfiguration or {}).get("engaged_at_s"),
+                           "altitude_lost_m": None, "peak_bank_deg": None,
+                           "peak_pitch_deg": None, "time_to_stable_s": None}
+    t = np.round(np.asarray(t_s, dtype=float), _NDIGITS)
+    if t0 is None or t[-1] < t0:
+        return out
+    after = t >= _edge(t0)
+    phi = np.degrees(truth[after, TX["phi_rad"]])
+    theta = np.degrees(truth[after, TX["theta_rad"]])
+    h = truth[after, TX["altitude_m"]]
+    out["altitude_lost_m"] = _r(max(0.0, float(start_altitude_m - h.min())))
+    out["peak_bank_deg"] = _r(float(np.abs(phi).max()))
+    out["peak_pitch_deg"] = _r(float(np.abs(theta).max()))
+    eng = out["reconfigured_at_s"]
+    if eng is not None:
+        k0 = int(np.searchsorted(t, _edge(eng)))
+        calm = ((np.abs(np.degrees(truth[:, TX["phi_rad"]])) <= STABLE_BANK_DEG)
+                & (np.abs(np.degrees(truth[:, TX["p_rad_s"]])) <= STABLE_RATE_DPS)
+                & (np.abs(np.degrees(truth[:, TX["q_rad_s"]])) <= STABLE_RATE_DPS))
+        dt = float(t[1] - t[0]) if len(t) > 1 else 0.0
+        hold = max(1, int(round(STABLE_HOLD_S / dt))) if dt > 0 else 1
+        run = 0
+        for k in range(k0, len(t)):
+            run = run + 1 if calm[k] else 0
+            if run >= hold:
+                out["time_to_stable_s"] = _r(t[k - hold + 1] - eng)
+                break
+    return out
+
+
 # -- sweeps ------------------------------------------------------------------------------------
 
 def _stats(x: Sequence[float]) -> dict[str, float] | None:
@@ -445,3 +497,27 @@ def score_sweep(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
         "fault_free_runs_with_false_alarm": sum(int(r["false_alarm_count"]) > 0
                                                 for r in free),
     }
+
+
+def score_flights(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any] | None:
+    """What faults cost the aircraft over a sweep: every run that flew past a fault onset
+    (lost ones included: here they are the point), each a :func:`flight_outcome` (its
+    fields as ``flight_<field>`` or a ``flight`` mapping). None when no run reached a
+    fault."""
+    rows = []
+    for r in runs:
+        f = r.get("flight") or {k.removeprefix("flight_"): v for k, v in r.items()
+                                if k.startswith("flight_")}
+        if f.get("peak_bank_deg") is not None:
+            rows.append(f)
+    if not rows:
+        return None
+    lost = [f for f in rows if f.get("lost")]
+    reconf = [f for f in rows if f.get("reconfigured_as")]
+    return {"runs": len(rows), "lost": len(lost), "lost_rate": _rate(len(lost), len(rows)),
+            "reconfigured": len(reconf),
+            "altitude_lost_m": _stats([f["altitude_lost_m"] for f in rows]),
+            "peak_bank_deg": _stats([f["peak_bank_deg"] for f in rows]),
+            "peak_pitch_deg": _stats([f["peak_pitch_deg"] for f in rows]),
+            "time_to_stable_s": _stats([f.get("time_to_stable_s") for f in reconf]),
+            "never_stable": sum(f.get("time_to_stable_s") is None for f in reconf)}

@@ -20,7 +20,7 @@ from fdd_harness.flight import FlightRecord, fly
 from fdd_harness.model import STATE_NAMES, default_params
 from fdd_harness.plant import TX, Plant, PlantError, jsbsim_version
 from fdd_harness.scenario import Scenario, config_sha256, file_sha256
-from fdd_harness.scoring import score_run, true_modes
+from fdd_harness.scoring import flight_outcome, score_run, true_modes
 from fdd_harness.sensors import MX, NoiseStd
 
 
@@ -77,11 +77,24 @@ def run_scenario(scn: Scenario, *, seed: int | None = None, plant: Plant | None 
         if (plant is None or plant.aircraft != scn.aircraft or plant.dt_s != scn.dt_s
                 or air.stateful):  # JSBSim keeps turbulence and gust state: a new plant
             plant = Plant(scn.aircraft, scn.dt_s)
+        online, reconf = None, None
+        if scn.autopilot.reconfigure:  # the primary detector during the flight
+            from fdd_harness.autopilot import Reconfiguration
+            from fdd_harness.detectors.online import OnlineDetector
+            from fdd_harness.sensors import MEAS_NAMES
+
+            rc = scn.autopilot.reconfiguration
+            online = OnlineDetector(dets[0][1], dets[0][2], default_params(), scn.dt_s,
+                                    len(MEAS_NAMES))
+            reconf = Reconfiguration(arm_after_s=scn.report.skip_initial_s,
+                                     descent_rate_mps=rc.descent_rate_mps,
+                                     floor_altitude_m=rc.floor_altitude_m,
+                                     glide_airspeed_mps=rc.glide_airspeed_mps)
         rec = fly(plant, airspeed_mps=scn.initial.airspeed_mps,
                   altitude_m=scn.initial.altitude_m, duration_s=scn.duration_s,
                   targets=targets, gains=scn.gains(), faults=faults, noise=noise,
                   seed_sequence=np.random.SeedSequence(seed), air=air,
-                  schedule=scn.target_changes())
+                  schedule=scn.target_changes(), detector=online, reconfiguration=reconf)
     except PlantError as exc:
         return Outcome({**base, "status": "failed", "reason": str(exc),
                         "wall_s": round(time.perf_counter() - t_wall, 3)}, None)
@@ -103,6 +116,8 @@ def run_scenario(scn: Scenario, *, seed: int | None = None, plant: Plant | None 
     summary.update(score(scn, rec, primary, faults))
     summary["detectors"] = {name: detector_summary(scn, rec, results[name], faults)
                             for name, _, _ in dets}
+    summary["flight"] = flight_outcome(rec.t_s, rec.truth, faults, rec.status,
+                                       rec.reconfiguration, scn.initial.altitude_m)
     wall = time.perf_counter() - t_wall
     flown = float(rec.t_s[-1])
     summary["flown_total_s"] = round(flown, 6)

@@ -46,6 +46,9 @@ RUN_FIELDS = ("flown_s", "false_alarm_count", "false_alarm_time_s", "supported_t
 #: Per-overlap columns ``o{j}_{field}``: windows in which both surfaces are faulty.
 OVERLAP_FIELDS = ("start_s", "end_s", "reached", "isolated", "delay_s", "declared_at_onset",
                   "coverage")
+#: Per-run flight outcome columns ``flight_{field}`` (:func:`fdd_harness.scoring.flight_outcome`).
+FLIGHT_FIELDS = ("lost", "reconfigured_as", "reconfigured_at_s", "altitude_lost_m",
+                 "peak_bank_deg", "peak_pitch_deg", "time_to_stable_s")
 #: Per-detector columns besides the scores.
 DETECTOR_FIELDS = ("method", "detector_status", "us_per_step")
 POOL_RESTARTS = 2  # a local worker process that dies: its runs go to a fresh pool
@@ -198,6 +201,8 @@ def run_one(run: dict) -> dict:
     row["status"] = s["status"]
     row["reason"] = s.get("reason", "")
     row["config_sha256"] = s["config_sha256"]
+    for k in FLIGHT_FIELDS:
+        row[f"flight_{k}"] = (s.get("flight") or {}).get(k)
     primary = scn.fdd.detector_name
     for name, det in s.get("detectors", {}).items():
         _score_columns(row, det, "" if name == primary else f"{name}.")
@@ -253,7 +258,7 @@ def columns(spec: SweepSpec, runs: list[dict]) -> list[str]:
     n_faults = max(len(r["scenario"].get("faults") or []) for r in runs)
     n_over = max(_n_overlaps(r) for r in runs)
     cols = ["run", "seed", "preset", *(k for k in spec.vary if k != "seed"),
-            "status", "reason", "config_sha256"]
+            "status", "reason", "config_sha256", *(f"flight_{k}" for k in FLIGHT_FIELDS)]
     for prefix in ["", *(f"{n}." for n in detector_names(runs))]:
         cols += [f"{prefix}{k}" for k in DETECTOR_FIELDS]
         for j in range(n_faults):

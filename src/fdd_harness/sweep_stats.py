@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from fdd_harness.scoring import MODE_SURFACES, SURFACE_MODE, score_sweep
+from fdd_harness.scoring import MODE_SURFACES, SURFACE_MODE, score_flights, score_sweep
 
 NOISE_KEYS = {"velocity_mps": "sensors.noise_std.velocity_mps",
               "angle_deg": "sensors.noise_std.angle_deg",
@@ -234,4 +234,7 @@ def summarise(spec, csv_path: Path, *, wall_s: float, sweep_file: str,
         "noise_study": noise or None,
         **compared,
         "tradeoff": tradeoff(df, spec, (extra or {}).get("base_config")),
+        "flight": score_flights(
+            [{k: _value(v) for k, v in r.items() if k.startswith("flight_")}
+             for r in df.to_dict("records")]) if "flight_lost" in df.columns else None,
     }

@@ -20,7 +20,7 @@ from fdd_harness.flight import FlightRecord, fly
 from fdd_harness.model import STATE_NAMES, default_params
 from fdd_harness.plant import TX, Plant, PlantError, jsbsim_version
 from fdd_harness.scenario import Scenario, config_sha256, file_sha256
-from fdd_harness.scoring import score_run, true_modes
+from fdd_harness.scoring import flight_outcome, score_run, true_modes
 from fdd_harness.sensors import MX, NoiseStd
 
 
@@ -77,11 +77,24 @@ def run_scenario(scn: Scenario, *, seed: int | None = None, plant: Plant | None 
         if (plant is None or plant.aircraft != scn.aircraft or plant.dt_s != scn.dt_s
                 or air.stateful):  # JSBSim keeps turbulence and gust state: a new plant
             plant = Plant(scn.aircraft, scn.dt_s)
+        online, reconf = None, None
+        if scn.autopilot.reconfigure:  # the primary detector during the flight
+            from fdd_harness.autopilot import Reconfiguration
+            from fdd_harness.detectors.online import OnlineDetector
+            from fdd_harness.sensors import MEAS_NAMES
+
+            rc = scn.autopilot.reconfiguration
+            online = OnlineDetector(dets[0][1], dets[0][2], default_params(), scn.dt_s,
+                                    len(MEAS_NAMES))
+            reconf = Reconfiguration(arm_after_s=scn.report.skip_initial_s,
+                                     descent_rate_mps=rc.descent_rate_mps,
+                                     floor_altitude_m=rc.floor_altitude_m,
+                                     glide_airspeed_mps=rc.glide_airspeed_mps)
         rec = fly(plant, airspeed_mps=scn.initial.airspeed_mps,
                   altitude_m=scn.initial.altitude_m, duration_s=scn.duration_s,
                   targets=targets, gains=scn.gains(), faults=faults, noise=noise,
                   seed_sequence=np.random.SeedSequence(seed), air=air,
-                  schedule=scn.target_changes())
+                  schedule=scn.target_changes(), detector=online, reconfiguration=reconf)
     except PlantError as exc:
         return Outcome({**base, "status": "failed", "reason": str(exc),
                         "wall_s": round(time.perf_counter() - t_wall, 3)}, None)
@@ -103,6 +116,8 @@ def run_scenario(scn: Scenario, *, seed: int | None = None, plant: Plant | None 
     summary.update(score(scn, rec, primary, faults))
     summary["detectors"] = {name: detector_summary(scn, rec, results[name], faults)
                             for name, _, _ in dets}
+    summary["flight"] = flight_outcome(rec.t_s, rec.truth, faults, rec.status,
+                                       rec.reconfiguration, scn.initial.altitude_m)
     wall = time.perf_counter() - t_wall
     flown = float(rec.t_s[-1])
     summary["flown_total_s"] = round(flown, 6)
@@ -148,6 +163,18 @@ def decision_ratio(filtered: np.ndarray) -> np.ndarray:
         return top2[:, 1] / top2[:, 0]
 
 
+#: The measurements a run's CSV carries, to the last bit: what a replay needs
+#: (:mod:`fdd_harness.replay`).
+LOG_MEAS_NAMES = (*STATE_NAMES, "airspeed_mps", "alpha_rad", "beta_rad")
+
+
+def exact_columns() -> frozenset[str]:
+    """The CSV columns written to the last bit (the replay log's measurements and
+    commands)."""
+    return frozenset([*(f"meas_{n}" for n in LOG_MEAS_NAMES), "throttle_cmd",
+                      "aileron_cmd_rad", "elevator_cmd_rad", "rudder_cmd_rad"])
+
+
 def timeseries(rec: FlightRecord, det: DetectorResult, faults,
                results: dict[str, DetectorResult] | None = None) -> dict[str, np.ndarray]:
     """A row per step, units in the column names (columns in file order): truth,
@@ -157,7 +184,7 @@ def timeseries(rec: FlightRecord, det: DetectorResult, faults,
     cols: dict[str, np.ndarray] = {"t_s": rec.t_s}
     for name in STATE_NAMES:
         cols[f"true_{name}"] = rec.truth[:, TX[name]]
-    for name in STATE_NAMES:
+    for name in LOG_MEAS_NAMES:
         cols[f"meas_{name}"] = rec.meas[:, MX[name]]
     for i, name in enumerate(STATE_NAMES):
         cols[f"est_{name}"] = det.fused[:, i]
@@ -180,6 +207,8 @@ def timeseries(rec: FlightRecord, det: DetectorResult, faults,
     cols["elevator_actual_deg"] = deg(rec.truth[:, TX["elevator_rad"]])
     cols["elevator_est_deg"] = deg(det.surfaces.get("elevator", nan))
     cols["throttle_cmd"] = rec.cmd[:, 3]
+    for j, surf in enumerate(("aileron", "elevator", "rudder")):  # the replay log's commands
+        cols[f"{surf}_cmd_rad"] = rec.cmd[:, j]
     for stage, arr in det.probabilities.items():
         for j, mode in enumerate(det.modes):
             cols[f"p_{stage}_{mode}"] = arr[:, j]

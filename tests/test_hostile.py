@@ -24,25 +24,33 @@ MAX_RSS_MB = 600  # numpy, numba and pandas are loaded; a bomb would take gigaby
 
 
 def cli(*args, cwd=None, env=None, timeout=60):
-    """Run the console script; returns (returncode, stdout, stderr, max RSS in MB, wall s)."""
+    """Run the console script; returns (returncode, stdout, stderr, its own max RSS in MB,
+    wall s). The child is reaped with ``wait4`` so the RSS is this child's alone (the
+    ``RUSAGE_CHILDREN`` total would be the largest of every child so far, a compiling run's
+    included)."""
+    import threading
+
     t0 = time.perf_counter()
     p = subprocess.Popen([*EXE, *map(str, args)], stdout=subprocess.PIPE,
                          stderr=subprocess.PIPE, text=True, cwd=cwd,
                          env={**os.environ, **(env or {})})
+    got = {}
+    readers = [threading.Thread(target=lambda k=k, f=f: got.__setitem__(k, f.read()))
+               for k, f in (("out", p.stdout), ("err", p.stderr))]
+    for r in readers:
+        r.start()
+    killer = threading.Timer(timeout, p.kill)
+    killer.start()
     try:
-        out, err = p.communicate(timeout=timeout)
-    except subprocess.TimeoutExpired:
-        p.kill()
-        raise
-    rss_mb = 0.0
-    try:
-        _, _, ru = os.wait4(p.pid, os.WNOHANG)
-        rss_mb = ru.ru_maxrss / 1024
-    except ChildProcessError:  # already reaped by communicate(): fall back to the total
-        import resource
-
-        rss_mb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
-    return p.returncode, out, err, rss_mb, time.perf_counter() - t0
+        _, status, ru = os.wait4(p.pid, 0)
+    finally:
+        killer.cancel()
+    p.returncode = os.waitstatus_to_exitcode(status)
+    for r in readers:
+        r.join()
+    if not killer.is_alive() and p.returncode == -9:
+        raise subprocess.TimeoutExpired(p.args, timeout)
+    return p.returncode, got["out"], got["err"], ru.ru_maxrss / 1024, time.perf_counter() - t0
 
 
 def write(tmp_path, data, name="s.yaml"):

@@ -252,6 +252,13 @@ class Plant:
                             for side in SIDES}
         self._trim: Trim | None = None
 
+    @property
+    def fresh(self) -> bool:
+        """Never trimmed: a plant that has flown trims again to within about 1e-12 of a
+        fresh one, not to it (JSBSim's trim starts from the state it is in), so a run
+        that must not depend on what flew before takes a fresh plant (they cost 3 ms)."""
+        return self._trim is None
+
     # -- properties ---------------------------------------------------------------------
     def _bind(self, catalog: dict[str, str]) -> dict[str, object]:
         manager = self._fdm.get_property_manager()

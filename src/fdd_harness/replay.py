@@ -127,8 +127,8 @@ def read_log(path: str | Path) -> Log:
     step = np.diff(t)
     if (step <= 0).any():
         i = int(np.flatnonzero(step <= 0)[0]) + 1
-        raise LogError([f"{where}: column t_s, {_row(i)}: {float(t[i])!r} after {float(t[i - 1])!r}; "
-                        "expected strictly increasing times"])
+        raise LogError([f"{where}: column t_s, {_row(i)}: {float(t[i])!r} after "
+                        f"{float(t[i - 1])!r}; expected strictly increasing times"])
     dt = float(np.median(step))
     off = np.flatnonzero(np.abs(step - dt) > DT_TOLERANCE_S)
     if len(off):

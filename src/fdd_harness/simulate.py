@@ -53,7 +53,8 @@ def detector_configs(scn: Scenario):
 
 def run_scenario(scn: Scenario, *, seed: int | None = None, plant: Plant | None = None,
                  scenario_file: str | None = None) -> Outcome:
-    """Fly and estimate one scenario. ``seed`` overrides the scenario's."""
+    """Fly and estimate one scenario. ``seed`` overrides the scenario's. ``plant`` is used
+    only if it has never flown (else a fresh one: a run is the same whatever flew before)."""
     seed = scn.seed if seed is None else int(seed)
     t_wall = time.perf_counter()
     config = scn.effective(seed)
@@ -74,8 +75,8 @@ def run_scenario(scn: Scenario, *, seed: int | None = None, plant: Plant | None 
     faults = scn.fault_list()
     try:
         air = scn.air()
-        if (plant is None or plant.aircraft != scn.aircraft or plant.dt_s != scn.dt_s
-                or air.stateful):  # JSBSim keeps turbulence and gust state: a new plant
+        if (plant is None or not plant.fresh or plant.aircraft != scn.aircraft
+                or plant.dt_s != scn.dt_s):  # a run never depends on what flew before
             plant = Plant(scn.aircraft, scn.dt_s)
         online, reconf = None, None
         if scn.autopilot.reconfigure:  # the primary detector during the flight

@@ -173,9 +173,6 @@ def load_sweep(path: str | Path) -> tuple[SweepSpec, list[dict]]:
     return spec, runs
 
 
-_PLANT = None
-
-
 def _row_head(run: dict) -> dict[str, Any]:
     """The columns a row has before the run: index, seed and the varied values."""
     return {"run": run["run"], "seed": run["seed"], "preset": run["preset"], **run["values"]}
@@ -183,17 +180,13 @@ def _row_head(run: dict) -> dict[str, Any]:
 
 def run_one(run: dict) -> dict:
     """One run to one ``runs.csv`` row (top level: picklable for processes and Dask)."""
-    global _PLANT
-    from fdd_harness.plant import Plant
     from fdd_harness.simulate import run_scenario
 
     t0 = time.perf_counter()
     row = _row_head(run)
     try:
         scn = validate_mapping(run["scenario"], f"run {run['run']}", allow_zero_noise=True)
-        if _PLANT is None or _PLANT.aircraft != scn.aircraft or _PLANT.dt_s != scn.dt_s:
-            _PLANT = Plant(scn.aircraft, scn.dt_s)
-        s = run_scenario(scn, plant=_PLANT).summary
+        s = run_scenario(scn).summary  # a fresh plant per run: rows do not depend on order
     except Exception as exc:  # a row with the reason; the sweep goes on
         row.update({"status": "failed", "reason": f"{type(exc).__name__}: {exc}"})
         row["wall_s"] = round(time.perf_counter() - t0, 3)

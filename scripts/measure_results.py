@@ -6,6 +6,9 @@ Usage: .venv/bin/python scripts/measure_results.py [--no-scenarios] [--no-sweeps
                                                    [--sweeps NAME,NAME]
        .venv/bin/python scripts/measure_results.py --environment   (turbulence, wind and
                                                    manoeuvre sweeps, per condition)
+       .venv/bin/python scripts/measure_results.py --reconfiguration ON_DIR OFF_DIR
+                                                   (the reconfiguration_on / _off sweep
+                                                   folders, per fault class)
        .venv/bin/python scripts/measure_results.py --detectors [--out DIR] [--sweeps A,B]
                                                    (every detector side by side: the
                                                    compare_* sweeps, dual_fault, thresholds;
@@ -250,7 +253,48 @@ def detector_tables(names=DETECTOR_SWEEPS, keep: Path | None = None) -> None:
                       f"{_f(p['false_alarms_per_hour'], '{:.1f}')} |", flush=True)
 
 
+def _fault_class(row) -> str:
+    surf, kind = str(row["f0_surface"]), str(row["f0_kind"])
+    return f"{surf} {kind.replace('_', ' ')}"
+
+
+def reconfiguration_table(on_dir: Path, off_dir: Path) -> None:
+    """The reconfiguration sweeps (the same flights with and without), per fault class: every
+    figure scored by :func:`fdd_harness.scoring.score_flights`."""
+    from fdd_harness.scoring import score_flights
+    from fdd_harness.sweep_stats import read_runs
+
+    on, off = read_runs(on_dir / "runs.csv"), read_runs(off_dir / "runs.csv")
+    print()
+    print("| fault | runs | lost without | lost with | peak bank p95 (deg) without / with "
+          "| peak pitch p95 (deg) without / with | altitude lost p50 (m) with | "
+          "declaration to stable p50 / max (s) with |")
+    print("|---|---|---|---|---|---|---|---|")
+
+    def flights(df):
+        return [{k: (None if isinstance(v, float) and math.isnan(v) else v)
+                 for k, v in r.items() if k.startswith("flight_")} for r in df.to_dict("records")]
+
+    classes = sorted({_fault_class(r) for _, r in on.iterrows()})
+    for cls in [*classes, "all"]:
+        pick = (lambda df: df) if cls == "all" else \
+            (lambda df, c=cls: df[[_fault_class(r) == c for _, r in df.iterrows()]])
+        a, b = score_flights(flights(pick(off))), score_flights(flights(pick(on)))
+        if not a or not b:
+            continue
+        ts = b["time_to_stable_s"]
+        print(f"| {cls} | {b['runs']} | {a['lost']} | {b['lost']} | "
+              f"{_d(a['peak_bank_deg'], 'p95')} / {_d(b['peak_bank_deg'], 'p95')} | "
+              f"{_d(a['peak_pitch_deg'], 'p95')} / {_d(b['peak_pitch_deg'], 'p95')} | "
+              f"{_d(b['altitude_lost_m'], 'p50')} | "
+              f"{_d(ts, 'p50')} / {_d(ts, 'max')} ({b['never_stable']} never) |", flush=True)
+
+
 if __name__ == "__main__":
+    if "--reconfiguration" in sys.argv:
+        i = sys.argv.index("--reconfiguration")
+        reconfiguration_table(Path(sys.argv[i + 1]), Path(sys.argv[i + 2]))
+        raise SystemExit(0)
     if "--detectors" in sys.argv:
         keep = Path(sys.argv[sys.argv.index("--out") + 1]) if "--out" in sys.argv else None
         only = sys.argv[sys.argv.index("--sweeps") + 1].split(",") if "--sweeps" in sys.argv \

@@ -187,6 +187,55 @@ def test_imm_without_switching_is_the_mmae_bank():
     assert np.abs(mixed.states[1, :, :M + 1] - plain.states[1, :, :M + 1]).max() > 1e-4
 
 
+def test_imm_kernel_equals_a_numpy_imm_with_full_space_mixing():
+    """The compiled IMM at a real switch probability, four unequal filters, against the
+    mixing docs/detectors.md states written out in numpy over ukf.py's filter steps."""
+    from fdd_harness import classifier as clf
+    from fdd_harness import ukf
+
+    meas, cmd = own_model_flight(120, aileron_offset_rad=math.radians(3.0), start=40)
+    cfg = robust(modes=FOUR, switch_probability=1e-3)
+    assert not cfg.cross_feed_estimates  # the robust preset: the commands cross-fed
+    got = run_imm(meas, cmd, PARAMS, DT, cfg)
+    c = model_inputs(meas, cmd, cfg, DT)
+    dims = [8, 9, 9, 10]
+    slots = [list(range(8)), [*range(8), 8], [*range(8), 9], list(range(10))]
+    T = transition_matrix(4, 1e-3)
+    x0, P0, Q, R = initial_states(meas, c, FOUR), cfg.P0(), cfg.Q(), cfg.R()
+    est = [ukf.Estimate(x0[f, :d].copy(), P0[f, :d, :d].copy()) for f, d in enumerate(dims)]
+    sps = [ukf.SigmaPoints(d, cfg.sigma_alpha, cfg.sigma_beta, cfg.sigma_kappa) for d in dims]
+    mu = clf.initial_probabilities(cfg.probability_floor, 4)
+    raw = [mu]
+    states = [[e.x for e in est]]
+    for k in range(1, len(meas)):
+        oa, oe = c[k, 0], c[k, 1]
+        xf, Pf = np.zeros((4, 10)), np.zeros((4, 10, 10))
+        for f in range(4):
+            xf[f, 8:] = (oa, oe)  # what each assumes of a surface it does not carry
+            xf[f, slots[f]] = est[f].x
+            Pf[f][np.ix_(slots[f], slots[f])] = est[f].P
+        cbar = T.T @ mu
+        lls = np.empty(4)
+        for j in range(4):
+            w = T[:, j] * mu / cbar[j]
+            xm = w @ xf
+            Pm = sum(w[i] * (Pf[i] + np.outer(xf[i] - xm, xf[i] - xm)) for i in range(4))
+            prior = ukf.Estimate(xm[slots[j]], Pm[np.ix_(slots[j], slots[j])])
+            prior, _ = ukf.predict(prior, lambda s, j=j, ck=c[k], oa=oa, oe=oe: hypothesis_step(
+                s, j, ck, oa, oe, PARAMS, DT), Q[j, :dims[j], :dims[j]], sps[j])
+            up = ukf.update(prior, meas[k], R, 8)
+            est[j] = up.estimate
+            lls[j] = clf.log_likelihood(up.mahalanobis_sq, up.log_det_S, 8, True)
+        mu = clf.bayes_step(cbar, lls, cfg.probability_floor)
+        raw.append(mu)
+        states.append([e.x for e in est])
+    np.testing.assert_allclose(got.raw, np.array(raw), rtol=0, atol=1e-9)
+    for f, d in enumerate(dims):
+        np.testing.assert_allclose(got.states[f, :, :d], np.array([s[f] for s in states]),
+                                   rtol=0, atol=1e-9)
+    assert np.array(raw)[60:, 1].max() > 0.5  # the aileron mode took over: mixing at work
+
+
 # -- chi-square ------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("pfa,window", [(0.01, 10), (0.05, 40)])

@@ -8,10 +8,11 @@ from fdd_harness.plant import Plant
 from fdd_harness.scenario import ScenarioError, validate_mapping
 from fdd_harness.simulate import run_scenario
 
-AIL6 = {"name": "ail6", "duration_s": 60, "seed": 1,
+# the case: an aileron locked at 6 deg over [30, 140] s at 30 m/s, lost open loop
+AIL6 = {"name": "ail6", "duration_s": 150, "seed": 1,
         "initial": {"airspeed_mps": 30, "altitude_m": 300},
         "faults": [{"surface": "aileron", "kind": "lock_in_place", "start_s": 30,
-                    "end_s": 60, "position_deg": 6}]}
+                    "end_s": 140, "position_deg": 6}]}
 
 
 def _run(data):
@@ -27,14 +28,15 @@ def both():
 def test_an_aileron_locked_at_6_deg_is_lost_open_loop_and_kept_reconfigured(both):
     off, on = both
     assert off.summary["status"] == "failed" and "bank" in off.summary["reason"]
-    assert off.summary["flight"]["lost"] and off.frame["t_s"][-1] < 36.0
+    assert off.summary["flight"]["lost"]
+    assert "t = 33.77 s" in off.summary["reason"]  # today's loss, 3.8 s after the onset
     f = on.summary["flight"]
     assert on.summary["status"] == "ok" and not f["lost"]
     assert f["reconfigured_as"] == "aileron" and 30.0 < f["reconfigured_at_s"] < 31.0
     assert f["peak_bank_deg"] < 30.0 and f["time_to_stable_s"] is not None
     t = on.frame["t_s"]
     phi = np.degrees(on.frame["true_phi_rad"])
-    assert np.abs(phi[t > 40.0]).max() < 10.0  # held within the envelope to the end
+    assert t[-1] == 150.0 and np.abs(phi[t > 40.0]).max() < 10.0  # held to the end
     assert on.frame["true_altitude_m"][-1] < 300.0 - 20.0  # the descent began
 
 
@@ -60,9 +62,10 @@ def test_reconfigure_false_is_todays_flight():
 
 
 def test_an_elevator_lock_is_flown_on_the_throttle():
-    data = {**AIL6, "faults": [{"surface": "elevator", "kind": "lock_in_place",
-                                "start_s": 30, "end_s": 60, "position_deg": -4}]}
-    off = _run({**data, "duration_s": 60})
+    data = {**AIL6, "duration_s": 60,
+            "faults": [{"surface": "elevator", "kind": "lock_in_place", "start_s": 30,
+                        "end_s": 60, "position_deg": -4}]}
+    off = _run(data)
     on = _run({**data, "autopilot": {"reconfigure": True}})
     assert off.summary["flight"]["lost"]
     assert not on.summary["flight"]["lost"] and on.summary["flight"]["reconfigured_as"] == \

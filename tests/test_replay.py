@@ -85,7 +85,8 @@ def test_replay_cli_writes_its_outputs_and_replaces_them(logged, tmp_path):
     assert r.returncode == 0, r.stderr  # an earlier replay's folder is replaced whole
     assert not (tmp_path / "rp" / "plots").exists()
     r = _cli("replay", tmp / "timeseries.csv", "--out", tmp)  # a folder of other files
-    assert r.returncode == 2 and "not ours" in r.stderr or "holds" in r.stderr
+    assert r.returncode == 2 and "--out" in r.stderr and "Traceback" not in r.stderr
+    assert "timeseries.csv" in r.stderr  # the foreign files are named
 
 
 def _bad(tmp_path, logged, edit):
@@ -155,3 +156,24 @@ def test_degrees_and_not_a_csv(tmp_path, logged):
     shutil.copy(ROOT / "README.md", tmp_path / "readme.csv")
     with pytest.raises(LogError, match="not a CSV table|missing column"):
         read_log(tmp_path / "readme.csv")
+
+
+def test_times_count_from_the_logs_first_sample(logged, tmp_path):
+    scn, out, tmp = logged
+    df = pd.read_csv(tmp / "timeseries.csv", dtype=str, keep_default_na=False)
+    df["t_s"] = [repr(1000.0 + float(t)) for t in df["t_s"]]  # a log on another clock
+    p = tmp_path / "gps.csv"
+    df.to_csv(p, index=False)
+    summary, table = replay(p, scn)
+    assert summary["t_offset_s"] == 1000.0 and summary["flown_s"] == out.summary["flown_s"]
+    assert list(table["declared_mode"]) == list(out.frame["declared_mode"])
+    assert summary["faults"][0]["detection_delay_s"] == out.summary["faults"][0][
+        "detection_delay_s"]
+
+
+def test_report_redraws_a_replay(logged, tmp_path):
+    scn, out, tmp = logged
+    r = _cli("replay", tmp / "timeseries.csv", "--out", tmp_path / "rp", "--no-plots")
+    assert r.returncode == 0, r.stderr
+    r = _cli("report", tmp_path / "rp")
+    assert r.returncode == 0 and "detectors.png" in r.stdout, r.stderr

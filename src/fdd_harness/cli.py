@@ -237,6 +237,10 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
             check_sweep_files(out)
             written = sweep_plots(out)
+        elif (out / "declarations.csv").is_file() and (out / "summary.json").is_file():
+            from fdd_harness.report import replay_plots
+
+            written = replay_plots(out)
         elif (out / "timeseries.csv").is_file() and (out / "summary.json").is_file():
             from fdd_harness.report import check_run_files, run_plots
 
@@ -244,11 +248,12 @@ def _cmd_report(args: argparse.Namespace) -> int:
             written = run_plots(out)
         else:
             raise UsageError([f"fdd-harness report: {out}: no timeseries.csv + summary.json "
-                              "(a run) or runs.csv + summary.json (a sweep) there"])
+                              "(a run), runs.csv + summary.json (a sweep) or "
+                              "declarations.csv + summary.json (a replay) there"])
     except (ValueError, KeyError, TypeError, IndexError) as exc:
         # pandas, json and the plots on files that are not (or no longer) ours
-        raise UsageError([f"fdd-harness report: {out}: its files cannot be read as a run's "
-                          f"or a sweep's output ({type(exc).__name__}: "
+        raise UsageError([f"fdd-harness report: {out}: its files cannot be read as a run's, "
+                          f"a sweep's or a replay's output ({type(exc).__name__}: "
                           f"{str(exc).splitlines()[0][:120] if str(exc) else ''})"]) from None
     for p in written:
         print(p)

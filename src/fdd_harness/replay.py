@@ -13,10 +13,12 @@ run's output replays, and a user converts their own log to it:
 - optional ``true_mode`` (``none``, ``aileron``, ``elevator``, ``aileron+elevator``): the truth
   to score against when no ``--scenario`` gives fault windows.
 
-Missing columns, non-numeric or empty cells, time that does not increase or whose step is
-not constant, and a step other than the scenario's ``dt_s`` are refused, naming the column
-and row (a log must be resampled to a constant step by its owner: nothing is resampled here,
-silently or not).
+Times are taken from the log's first sample (``t_s - t_s[0]``): fault windows, the skipped
+start and every reported time are in that time (``t_offset_s`` in the summary says what was
+taken off). Missing columns, non-numeric or empty cells, time that does not increase or
+whose step is not constant, and a step other than the scenario's ``dt_s`` are refused,
+naming the column and row (a log must be resampled to a constant step by its owner:
+nothing is resampled here, silently or not).
 """
 
 from __future__ import annotations
@@ -208,7 +210,12 @@ def replay(log_path: str | Path, scn, *, scenario_file: str | None = None) -> tu
         raise LogError([f"{log_path}: column t_s: the log's step is {rec.dt_s:.6g} s, the "
                         f"detectors' (the scenario's dt_s) {scn.dt_s:.6g} s; expected the "
                         "same (resample the log, or give a scenario with its dt_s)"])
-    rec = Record(rec.t_s, rec.meas, rec.cmd, scn.dt_s)
+    # times since the log's first sample: what the scenario's fault windows and
+    # report.skip_initial_s mean (a log on GPS time scores as one starting at 0)
+    t_log = rec.t_s
+    offset = float(t_log[0])
+    t_rel = t_log - offset if offset != 0.0 else t_log
+    rec = Record(t_rel, rec.meas, rec.cmd, scn.dt_s)
     dets = detector_configs(scn)
     if not log.has_air_data:
         users = [name for name, _, cfg in dets
@@ -225,7 +232,7 @@ def replay(log_path: str | Path, scn, *, scenario_file: str | None = None) -> tu
     else:
         faults, truth = None, None
     params = default_params()
-    table: dict[str, np.ndarray] = {"t_s": rec.t_s}
+    table: dict[str, np.ndarray] = {"t_s": t_log, "t_since_start_s": rec.t_s}
     detectors = {}
     primary = None
     for name, method, cfg in dets:
@@ -258,7 +265,7 @@ def replay(log_path: str | Path, scn, *, scenario_file: str | None = None) -> tu
     head = detectors[primary]
     summary: dict[str, Any] = {
         "kind": "replay", "log_file": str(log_path), "log_sha256": file_sha256(log_path),
-        "rows": log.rows, "dt_s": scn.dt_s, "t_start_s": float(rec.t_s[0]),
+        "rows": log.rows, "dt_s": scn.dt_s, "t_offset_s": offset,
         "t_end_s": float(rec.t_s[-1]), "air_data": log.has_air_data,
         "scenario": scn.name, "scenario_file": scenario_file,
         "scenario_sha256": file_sha256(scenario_file) if scenario_file else None,

@@ -296,6 +296,7 @@ def replay_plots(out_dir: str | Path) -> list[Path]:
     when known)."""
     out_dir = Path(out_dir)
     df = pd.read_csv(out_dir / "declarations.csv")
+    df["t_s"] = df["t_since_start_s"]  # the time the scores and fault windows are in
     summary = json.loads((out_dir / "summary.json").read_text())
     summary = {**summary, "scenario": f"replay of {Path(summary['log_file']).name}",
                "seed": "-"}

@@ -445,7 +445,18 @@ class Scenario(_Strict):
             if g.start_s >= self.duration_s:
                 raise ValueError(f"environment.gusts.{i}: start_s {g.start_s} is not inside "
                                  f"the run [0, {self.duration_s}) s")
+        if self.autopilot.reconfigure and self.fdd.method == "residual_chi2":
+            raise ValueError("autopilot.reconfigure: the primary detector (fdd.method "
+                             "residual_chi2) estimates no surface position, which the "
+                             "reconfigured roll law needs; expected a method that does "
+                             "(mmae_ukf, mmae_ekf, imm, surface_estimate)")
         names = [self.fdd.detector_name] + [c.name for c in self.compare]
+        sections = set(type(self).model_fields)
+        for i, c in enumerate(self.compare):
+            if c.name in sections:
+                raise ValueError(f"compare.{i}.name {c.name!r} is a section of the scenario "
+                                 "(its sweep columns would mix with the section's); expected "
+                                 "another name")
         for i, c in enumerate(self.compare):
             if c.name in names[:i + 1]:
                 raise ValueError(f"compare.{i}.name {c.name!r} is already a detector's name "

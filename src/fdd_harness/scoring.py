@@ -23,6 +23,7 @@ The rules (the scoreboard issue):
 - Per fault (only if the run reached its start): the first declaration that *begins* in
   ``[start_s, end_s + clear_grace_s]`` gives ``isolated_as`` and ``delay_s``; ``detected`` when
   a declaration naming the fault's surface begins there (``detection_delay_s`` to the first);
+  ``overisolated`` when that first declaration also names a surface not faulty then;
   ``declared_at_onset`` is a declaration begun before ``start_s`` and standing at it (it never
   detects the fault); ``time_to_clear_s`` from ``end_s`` until no declaration naming the
   surface stands; ``coverage`` the share of the window in which one stands.
@@ -206,7 +207,8 @@ def _naming(d: np.ndarray, surface: str) -> np.ndarray:
 
 def score_fault(fault: Any, tl: _Timeline, d: np.ndarray, spans: list[Span], *,
                 clear_grace_s: float, estimate_rad: np.ndarray | None = None,
-                truth_rad: np.ndarray | None = None) -> dict[str, Any]:
+                truth_rad: np.ndarray | None = None,
+                sup: np.ndarray | None = None) -> dict[str, Any]:
     """One fault's scores (module docstring); ``estimate_rad``/``truth_rad``: the monitored
     surface's estimate and true effective position, for the RMS and capacity factor."""
     a, b = _edge(fault.start_s), _edge(fault.end_s)
@@ -231,6 +233,11 @@ def score_fault(fault: Any, tl: _Timeline, d: np.ndarray, spans: list[Span], *,
         "isolated_as": first.mode if first and mode is not None else None,
         "delay_s": _r(first.start_s - a) if first and mode is not None else None,
         "misisolated": (first is not None and mode not in mode_surfaces(first.mode))
+        if mode is not None else None,
+        # names the fault's surface and one more that is not faulty then (a both-surfaces
+        # declaration on a single fault): not misisolated, but not supported either
+        "overisolated": (first is not None and mode in mode_surfaces(first.mode)
+                         and sup is not None and not bool(sup[first.k0]))
         if mode is not None else None,
         "detected": bool(names),
         "detection_delay_s": _r(names[0].start_s - a) if names else None,
@@ -338,7 +345,7 @@ def score_run(t_s: np.ndarray, declared: Sequence[str] | np.ndarray, faults: Seq
         m = SURFACE_MODE[f.surface]
         e, tr = est.get(m, (None, None)) if m is not None else (None, None)
         rows.append(score_fault(f, tl, d, spans, clear_grace_s=clear_grace_s,
-                                estimate_rad=e, truth_rad=tr))
+                                estimate_rad=e, truth_rad=tr, sup=sup))
     after = tl.t >= skip
     truth = true_modes(tl.t, faults)
     overlaps = [score_overlap(a, b, tl, d, spans, clear_grace_s=clear_grace_s)
@@ -456,6 +463,7 @@ def score_sweep(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
             "detection_rate": _rate(len(det), len(fs)),
             "misisolated": sum(bool(f["misisolated"]) for f in fs),
             "misisolation_rate": _rate(sum(bool(f["misisolated"]) for f in fs), len(fs)),
+            "overisolated": sum(bool(f.get("overisolated")) for f in fs),
             "standing_at_onset": sum(f["declared_at_onset"] not in ("none", None)
                                      for f in fs),
             "delay_s": _stats([f["detection_delay_s"] for f in det]),

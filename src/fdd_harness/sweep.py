@@ -38,8 +38,9 @@ from fdd_harness.scenario import (
 #: (the first declaration flattened to its mode and start).
 FAULT_FIELDS = ("surface", "kind", "start_s", "end_s", "detectable", "reached",
                 "first_declaration_mode", "first_declaration_s", "isolated_as", "delay_s",
-                "misisolated", "detected", "detection_delay_s", "declared_at_onset",
-                "time_to_clear_s", "coverage", "estimate_rms_deg", "capacity_db")
+                "misisolated", "overisolated", "detected", "detection_delay_s",
+                "declared_at_onset", "time_to_clear_s", "coverage", "estimate_rms_deg",
+                "capacity_db")
 #: Per-run score columns, from :func:`fdd_harness.scoring.score_run`.
 RUN_FIELDS = ("flown_s", "false_alarm_count", "false_alarm_time_s", "supported_time_s",
               "undeclared_time_s", "agreement")

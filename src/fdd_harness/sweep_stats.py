@@ -45,6 +45,7 @@ def scored_runs(df: pd.DataFrame, detector: str = "") -> list[dict[str, Any]]:
     detector (``detector`` empty) or a compared one (its name). A run counts as failed when
     the flight or that detector failed."""
     pre = f"{detector}." if detector else ""
+    others = tuple(f"{n}." for n in detectors_in(df))
     n_faults = len(_fault_prefixes(df, pre))
     n_over = 0
     while f"{pre}o{n_over}_start_s" in df.columns:
@@ -53,14 +54,18 @@ def scored_runs(df: pd.DataFrame, detector: str = "") -> list[dict[str, Any]]:
     for rec in df.to_dict("records"):
         all_cols = {k: _value(v) for k, v in rec.items()}
         r = {k: all_cols[k] for k in ("run", "seed", "status", "reason") if k in all_cols}
-        for k, v in all_cols.items():  # this detector's columns, unprefixed
+        for k, v in all_cols.items():  # the run's own columns (varied values included)
+            if not k.startswith(others):
+                r.setdefault(k, v)
+        for k, v in all_cols.items():  # and this detector's, unprefixed, over the primary's
             if pre and k.startswith(pre):
                 r[k.removeprefix(pre)] = v
-            elif not pre and "." not in k and k not in r:
-                r[k] = v
         if r.get("status") == "ok" and r.get("detector_status") not in (None, "ok"):
             r["status"] = "failed"
             r["reason"] = f"detector {detector or 'primary'} failed"
+        elif (pre and r.get("status") != "ok" and r.get("detector_status") == "ok"
+              and str(r.get("reason") or "").startswith("estimator:")):
+            r["status"], r["reason"] = "ok", ""  # the primary failed, not the flight
         faults = []
         for j in range(n_faults):
             if r.get(f"f{j}_surface") is None:
@@ -82,8 +87,8 @@ def scored_runs(df: pd.DataFrame, detector: str = "") -> list[dict[str, Any]]:
 
 def detectors_in(df: pd.DataFrame) -> list[str]:
     """The compared detectors' names in a runs.csv (its ``<name>.method`` columns)."""
-    return [c.removesuffix(".method") for c in df.columns
-            if c.endswith(".method") and c.count(".") == 1]
+    return [c.removesuffix(".detector_status") for c in df.columns
+            if c.endswith(".detector_status") and c.count(".") == 1]
 
 
 def ramped_keys(spec) -> list[str]:
@@ -137,6 +142,7 @@ def comparison_row(name: str, method: str, scores: dict, us_per_step: float | No
             "faults": allf.get("faults", 0),
             "detection_rate": allf.get("detection_rate"),
             "misisolation_rate": allf.get("misisolation_rate"),
+            "overisolated": allf.get("overisolated"),
             "delay_p50_s": delay.get("p50"), "delay_p95_s": delay.get("p95"),
             "false_alarms_per_hour": scores["false_alarms_per_hour"],
             "false_alarm_time_fraction": scores["false_alarm_time_fraction"],

@@ -94,7 +94,7 @@ def kind_dim(kind):
     return M + 1
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _fx(sig, kind, cmd, other_a, other_e, prm, dt, xdot, out):
     """Model step of one sigma point of hypothesis ``kind``: the surfaces it carries are its
     states (random walks, carried unchanged); the others are ``other_a`` / ``other_e``
@@ -118,7 +118,7 @@ def _fx(sig, kind, cmd, other_a, other_e, prm, dt, xdot, out):
         out[M + 1] = sig[M + 1]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _update(x, P, n, z, R, L, work, xdot, res, S, sig, repairs, loglik_out):
     """Measurement update ``z = x[:M] + v`` of the prior (x, P) of ``n`` states, in place;
     writes (r' S^-1 r, log|S|, repairs) into ``loglik_out``. False on a non-finite S."""

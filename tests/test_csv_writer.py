@@ -34,3 +34,20 @@ def test_quoted_names_and_values(tmp_path):
     write_table(tmp_path / "q.csv", {"a,b": np.array([1.5]),
                                      "m": np.array(["x,y"], dtype=object)})
     assert (tmp_path / "q.csv").read_text() == '"a,b",m\n1.5,"x,y"\n'
+
+
+def test_exact_columns_round_trip_every_bit(tmp_path):
+    import pandas as pd
+
+    from fdd_harness.csv_writer import write_table
+
+    rng = np.random.default_rng(3)
+    x = rng.standard_normal(500) * 10.0 ** rng.integers(-12, 12, 500)
+    cols = {"t_s": np.arange(500) * 0.01, "x": x, "y": x.copy(), "mode": np.array(
+        ["none", "aileron", "élévateur"] * 166 + ["none", "none"], dtype=object)}
+    write_table(tmp_path / "t.csv", cols, exact={"x"})
+    text = (tmp_path / "t.csv").read_text(encoding="utf-8")
+    rows = [line.split(",") for line in text.splitlines()[1:]]
+    assert [float(r[1]) for r in rows] == x.tolist()  # every bit back
+    assert any(float(r[2]) != v for r, v in zip(rows, x.tolist(), strict=True))  # 9 digits
+    assert pd.read_csv(tmp_path / "t.csv")["mode"].tolist() == cols["mode"].tolist()

@@ -188,9 +188,12 @@ def write_table(path: str | Path, columns: Mapping[str, np.ndarray],
             uniq, inv = np.unique(col.astype(str), return_inverse=True)
             codes[:, j] = inv + len(table)
             table.extend(_quote(u) for u in uniq.tolist())
-    encoded = [t.encode() for t in table] or [b""]
-    offsets = np.cumsum([0] + [len(b) for b in encoded]).astype(np.int64)
-    text = np.frombuffer(b"".join(encoded) or b"\0", dtype=np.uint8)
+    joined = "".join(table).encode()
+    lens = np.fromiter(map(len, table), dtype=np.int64, count=len(table))
+    if len(joined) != int(lens.sum()):  # non-ASCII text: byte lengths differ from str's
+        lens = np.fromiter((len(t.encode()) for t in table), dtype=np.int64, count=len(table))
+    offsets = np.concatenate([[0], np.cumsum(lens)]).astype(np.int64)
+    text = np.frombuffer(joined or b"\0", dtype=np.uint8)
     body = _rows(values, kinds, codes, text, offsets, _POW10)
     with open(path, "wb") as fh:
         fh.write((",".join(_quote(x) for x in names) + "\n").encode())

@@ -366,6 +366,8 @@ BASE = {"name": "x", "duration_s": 20}
     ({}, [{"name": "primary", "fdd": {}}], "already a detector's name"),
     ({}, [{"name": "a", "fdd": {}}, {"name": "a", "fdd": {}}], "already a detector's name"),
     ({}, [{"name": "a b", "fdd": {}}], "compare.0.name"),
+    ({}, [{"name": "faults", "fdd": {}}], "is a section of the scenario"),
+    ({"name": "sensors"}, [], "is a section of the scenario"),
     ({}, [{"name": "a", "fdd": {"method": "imm", "surface_k_sigma": 3}}],
      "compare.0.fdd"),
 ])

@@ -154,7 +154,7 @@ def test_degrees_and_not_a_csv(tmp_path, logged):
     with pytest.raises(LogError, match="binary"):
         read_log(binary)
     shutil.copy(ROOT / "README.md", tmp_path / "readme.csv")
-    with pytest.raises(LogError, match="not a CSV table|missing column"):
+    with pytest.raises(LogError, match="not a CSV table|missing column|fields; expected"):
         read_log(tmp_path / "readme.csv")
 
 
@@ -177,3 +177,48 @@ def test_report_redraws_a_replay(logged, tmp_path):
     assert r.returncode == 0, r.stderr
     r = _cli("report", tmp_path / "rp")
     assert r.returncode == 0 and "detectors.png" in r.stdout, r.stderr
+
+
+def test_malformed_tables_get_one_clear_line(tmp_path, logged):
+    scn, out, tmp = logged
+    lines = (tmp / "timeseries.csv").read_text().splitlines()
+    header = lines[0].split(",")
+    cases = {
+        "dup.csv": "\n".join([",".join(header + ["meas_p_rad_s"])]
+                             + [ln + ",0.5" for ln in lines[1:50]]),
+        "short.csv": "\n".join(lines[:10] + [",".join(lines[10].split(",")[:10])]
+                               + lines[11:50]),
+        "long.csv": "\n".join(lines[:10] + [lines[10] + ",1"] + lines[11:50]),
+        "empty.csv": "",
+        "throttle.csv": None,
+    }
+    expect = {"dup.csv": "column 'meas_p_rad_s' appears twice (columns",
+              "short.csv": "row 10 (line 11) has 10 fields; expected",
+              "long.csv": "row 10 (line 11) has",
+              "empty.csv": "empty file",
+              "throttle.csv": "column throttle_cmd, row 3 (line 4): 50.0; expected 0 to 1"}
+    for name, text in cases.items():
+        p = tmp_path / name
+        if text is None:
+            df = pd.read_csv(tmp / "timeseries.csv", dtype=str, keep_default_na=False)
+            df.loc[2, "throttle_cmd"] = "50.0"
+            df.to_csv(p, index=False)
+        else:
+            p.write_text(text)
+        with pytest.raises(LogError) as exc:
+            read_log(p)
+        assert len(exc.value.errors) == 1 and expect[name] in exc.value.errors[0], \
+            exc.value.errors
+    (tmp_path / "adir").mkdir()
+    with pytest.raises(LogError, match="is a folder"):
+        read_log(tmp_path / "adir")
+
+
+def test_a_scenario_whose_faults_come_after_the_log_says_so(logged, tmp_path):
+    scn, out, tmp = logged
+    late = validate_mapping({**SCN, "duration_s": 100, "faults": [
+        {"surface": "aileron", "kind": "lock_in_place", "start_s": 60.0, "end_s": 70.0}]},
+        "late.yaml")
+    summary, _ = replay(tmp / "timeseries.csv", late)
+    assert any("after the log ends" in n for n in summary["notes"])
+    assert summary["faults"][0]["reached"] is False

@@ -165,6 +165,12 @@ def _cmd_run(args: argparse.Namespace) -> int:
         agree = "n/a" if s["agreement"] is None else f"{100 * s['agreement']:.1f} %"
         print(f"  false alarms: {s['false_alarm_count']} ({s['false_alarm_time_s']:.2f} s of "
               f"{s['flown_s']:.1f} s flown); agreement with the true mode {agree}")
+    fl = s.get("flight") or {}
+    if fl.get("reconfigured_as"):
+        print(f"  reconfigured for {fl['reconfigured_as']} at {fl['reconfigured_at_s']:.2f} s: "
+              f"{'lost' if fl['lost'] else 'kept'}, peak bank {fl['peak_bank_deg']:.1f} deg, "
+              f"peak pitch {fl['peak_pitch_deg']:.1f} deg, "
+              f"{fl['altitude_lost_m']:.0f} m below the start")
     dets = s.get("detectors") or {}
     if len(dets) > 1:
         print("  detectors (same flight, same scoring):")
@@ -184,9 +190,12 @@ def _detector_line(name: str, d: dict) -> str:
         if not f.get("reached"):
             continue
         first = f.get("first_declaration")
-        parts.append(f"{f['surface']}: " + (f"{first['mode']} +{f['delay_s']:.2f} s"
-                                            if first and f.get("delay_s") is not None
-                                            else "missed"))
+        got = "missed"
+        if first and f.get("delay_s") is not None:
+            got = f"{first['mode']} +{f['delay_s']:.2f} s" + (
+                " (misisolated)" if f.get("misisolated") else
+                " (overisolated)" if f.get("overisolated") else "")
+        parts.append(f"{f['surface']}: {got}")
     for o in d.get("overlaps", []):
         if o.get("reached"):
             parts.append("both: " + (f"+{o['delay_s']:.2f} s" if o["isolated"] else "missed"))
@@ -297,6 +306,8 @@ def _cmd_replay(args: argparse.Namespace) -> int:
     print(f"replay of {args.log} ({summary['rows']} rows, {summary['dt_s']:g} s step, "
           f"scored against {summary['scored_against'] or 'nothing: declarations only'}): "
           f"{summary['status']}")
+    for note in summary.get("notes", []):
+        print(f"  note: {note}")
     for name, d in summary["detectors"].items():
         if "faults" in d:
             print(f"    {_detector_line(name, d)}")

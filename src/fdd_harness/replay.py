@@ -71,14 +71,19 @@ def read_log(path: str | Path) -> Log:
 
     p = Path(path)
     where = str(p)
+    if p.is_dir():
+        raise LogError([f"{where}: is a folder; expected a CSV file"])
     if not p.is_file():
         raise LogError([f"{where}: no such file"])
     if p.stat().st_size > MAX_LOG_BYTES:
         raise LogError([f"{where}: larger than {MAX_LOG_BYTES} bytes"])
+    if p.stat().st_size == 0:
+        raise LogError([f"{where}: empty file; expected a CSV table with a header row"])
     with p.open("rb") as fh:
         head = fh.read(4096)
     if b"\x00" in head:
         raise LogError([f"{where}: binary data (NUL bytes); expected a CSV text file"])
+    _check_shape(p, where)
     try:
         df = pd.read_csv(p, dtype=str, keep_default_na=False, nrows=MAX_ROWS + 1,
                          encoding="utf-8")
@@ -125,6 +130,12 @@ def read_log(path: str | Path) -> Log:
         raise LogError(errors)
     for c in numeric:  # the exact values: Python's float() rounds correctly, so every bit
         values[c] = np.array([float(x) for x in df[c].tolist()])  # we wrote comes back
+    thr = values["throttle_cmd"]
+    out_of = np.flatnonzero((thr < 0.0) | (thr > 1.0))
+    if len(out_of):
+        i = int(out_of[0])
+        raise LogError([f"{where}: column throttle_cmd, {_row(i)}: {float(thr[i])!r}; expected "
+                        "0 to 1 (a fraction of full throttle, not per cent)"])
     t = values["t_s"]
     step = np.diff(t)
     if (step <= 0).any():
@@ -168,6 +179,35 @@ def default_scenario(log: Log, where: str):
     duration = min(max(1.0, span), MAX_DURATION_S)
     return validate_mapping({"name": "replay", "duration_s": duration, "dt_s": dt,
                              "report": {"skip_initial_s": min(10.0, duration / 2)}}, where)
+
+
+def _check_shape(p: Path, where: str) -> None:
+    """The header names each column once, and every row has the header's number of fields
+    (one line naming the first row that does not)."""
+    import csv
+
+    try:
+        with p.open(newline="", encoding="utf-8-sig") as fh:
+            reader = csv.reader(fh)
+            header = next(reader, None)
+            if not header:
+                raise LogError([f"{where}: no header row; expected the column names first"])
+            seen: dict[str, int] = {}
+            for i, name in enumerate(header):
+                if name in seen:
+                    raise LogError([f"{where}: column {name!r} appears twice (columns "
+                                    f"{seen[name] + 1} and {i + 1}); expected each once"])
+                seen[name] = i
+            for i, row in enumerate(reader):
+                if i >= MAX_ROWS:
+                    break
+                if len(row) != len(header) and row:
+                    raise LogError([f"{where}: {_row(i)} has {len(row)} fields; expected "
+                                    f"{len(header)}, as the header has"])
+    except UnicodeDecodeError as exc:
+        raise LogError([f"{where}: not UTF-8 text (byte {exc.start})"]) from None
+    except csv.Error as exc:
+        raise LogError([f"{where}: not a CSV table ({exc})"]) from None
 
 
 def faults_from_true_mode(t_s: np.ndarray, true_mode: np.ndarray) -> list[SimpleNamespace]:
@@ -240,7 +280,8 @@ def replay(log_path: str | Path, scn, *, scenario_file: str | None = None) -> tu
         key = "declared_mode" if primary is None else f"declared_mode_{name}"
         table[key] = res.declared_modes
         entry: dict[str, Any] = {"method": method, "modes": list(res.modes),
-                                 "status": "failed" if res.failed_at else "ok", **res.cost()}
+                                 "status": "failed" if res.failed_at else "ok", **res.cost(),
+                                 "filter_repairs": res.repairs}
         if res.failed_at:
             entry["reason"] = f"non-finite covariance at t = {rec.t_s[res.failed_at]:.2f} s"
         if faults is not None:
@@ -263,13 +304,20 @@ def replay(log_path: str | Path, scn, *, scenario_file: str | None = None) -> tu
 
         table["true_mode"] = true_modes(rec.t_s, faults)
     head = detectors[primary]
+    notes = []
+    if faults and all(f.start_s > rec.t_s[-1] for f in faults):
+        notes.append(f"every fault window begins after the log ends ({rec.t_s[-1]:g} s from "
+                     "its first sample): nothing to detect")
+    if truth == "true_mode" and scenario_file:
+        notes.append("the scenario has no faults: scored against the log's true_mode")
     summary: dict[str, Any] = {
         "kind": "replay", "log_file": str(log_path), "log_sha256": file_sha256(log_path),
         "rows": log.rows, "dt_s": scn.dt_s, "t_offset_s": offset,
         "t_end_s": float(rec.t_s[-1]), "air_data": log.has_air_data,
         "scenario": scn.name, "scenario_file": scenario_file,
         "scenario_sha256": file_sha256(scenario_file) if scenario_file else None,
-        "preset": scn.fdd.preset, "scored_against": truth, "versions": versions(),
+        "preset": scn.fdd.preset, "scored_against": truth, "notes": notes,
+        "versions": versions(),
         "status": head["status"],
     }
     for k in ("faults", "overlaps", "false_alarms", "false_alarm_count", "false_alarm_time_s",

@@ -296,8 +296,11 @@ def replay_plots(out_dir: str | Path) -> list[Path]:
     when known)."""
     out_dir = Path(out_dir)
     df = pd.read_csv(out_dir / "declarations.csv")
-    df["t_s"] = df["t_since_start_s"]  # the time the scores and fault windows are in
     summary = json.loads((out_dir / "summary.json").read_text())
+    if len(df) != summary.get("rows") or "t_since_start_s" not in df:
+        raise ValueError(f"declarations.csv holds {len(df)} rows, summary.json says "
+                         f"{summary.get('rows')}")
+    df["t_s"] = df["t_since_start_s"]  # the time the scores and fault windows are in
     summary = {**summary, "scenario": f"replay of {Path(summary['log_file']).name}",
                "seed": "-"}
     others = [c for c in df.columns if c.startswith("declared_mode_")]

@@ -452,6 +452,9 @@ class Scenario(_Strict):
                              "(mmae_ukf, mmae_ekf, imm, surface_estimate)")
         names = [self.fdd.detector_name] + [c.name for c in self.compare]
         sections = set(type(self).model_fields)
+        if self.fdd.name in sections:
+            raise ValueError(f"fdd.name {self.fdd.name!r} is a section of the scenario; "
+                             "expected another name")
         for i, c in enumerate(self.compare):
             if c.name in sections:
                 raise ValueError(f"compare.{i}.name {c.name!r} is a section of the scenario "

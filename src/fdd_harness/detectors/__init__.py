@@ -77,9 +77,10 @@ def run_detector(method: str, record: Record, cfg: BankConfig,
     it over the record's first samples first, so its reported cost (``wall_s``) is the
     steady cost, not the loading of its compiled code."""
     key = (method, len(cfg.modes))
-    if key not in _WARM and record.n > 3:
+    if key not in _WARM:
         _WARM.add(key)
-        _run(method, Record(record.t_s[:3], record.meas[:3], record.cmd[:3], record.dt_s),
+        k = min(3, record.n)
+        _run(method, Record(record.t_s[:k], record.meas[:k], record.cmd[:k], record.dt_s),
              cfg, params)
     return _run(method, record, cfg, params)
 

@@ -425,6 +425,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         _print_errors(exc.errors)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
+        # one interrupt is enough: a second Ctrl-C (or SIGTERM) while we shut down must not
+        # turn the orderly exit 130 into a death by signal
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
         print(f"fdd-harness {args.command}: interrupted; nothing half-written (earlier "
               "outputs are as they were)", file=sys.stderr)
         return EXIT_INTERRUPTED

@@ -23,34 +23,32 @@ SHORT = {"name": "short", "duration_s": 12, "seed": 4,
 MAX_RSS_MB = 600  # numpy, numba and pandas are loaded; a bomb would take gigabytes
 
 
-def cli(*args, cwd=None, env=None, timeout=60):
-    """Run the console script; returns (returncode, stdout, stderr, its own max RSS in MB,
-    wall s). The child is reaped with ``wait4`` so the RSS is this child's alone (the
-    ``RUSAGE_CHILDREN`` total would be the largest of every child so far, a compiling run's
-    included)."""
-    import threading
+#: A small launcher between the test and the tool: the kernel's max RSS of a forked child
+#: starts from its parent's (it survives the exec), so measured straight from this big
+#: pytest process it would be pytest's; from the launcher (about 10 MB) it is the tool's.
+LAUNCH = ("import os, subprocess, sys\n"
+          "p = subprocess.Popen(sys.argv[2:])\n"
+          "_, status, ru = os.wait4(p.pid, 0)\n"
+          "open(sys.argv[1], 'w').write(str(ru.ru_maxrss))\n"
+          "code = os.waitstatus_to_exitcode(status)\n"
+          "sys.exit(code if code >= 0 else 128 - code)\n")
 
-    t0 = time.perf_counter()
-    p = subprocess.Popen([*EXE, *map(str, args)], stdout=subprocess.PIPE,
-                         stderr=subprocess.PIPE, text=True, cwd=cwd,
-                         env={**os.environ, **(env or {})})
-    got = {}
-    readers = [threading.Thread(target=lambda k=k, f=f: got.__setitem__(k, f.read()))
-               for k, f in (("out", p.stdout), ("err", p.stderr))]
-    for r in readers:
-        r.start()
-    killer = threading.Timer(timeout, p.kill)
-    killer.start()
-    try:
-        _, status, ru = os.wait4(p.pid, 0)
-    finally:
-        killer.cancel()
-    p.returncode = os.waitstatus_to_exitcode(status)
-    for r in readers:
-        r.join()
-    if not killer.is_alive() and p.returncode == -9:
-        raise subprocess.TimeoutExpired(p.args, timeout)
-    return p.returncode, got["out"], got["err"], ru.ru_maxrss / 1024, time.perf_counter() - t0
+
+def cli(*args, cwd=None, env=None, timeout=60):
+    """Run the console script; returns (returncode, stdout, stderr, its max RSS in MB,
+    wall s)."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        rss_file = os.path.join(tmp, "rss")
+        t0 = time.perf_counter()
+        p = subprocess.run([sys.executable, "-c", LAUNCH, rss_file, *EXE, *map(str, args)],
+                           capture_output=True, text=True, cwd=cwd, timeout=timeout,
+                           env={**os.environ, **(env or {})})
+        wall = time.perf_counter() - t0
+        with open(rss_file) as fh:
+            rss_mb = int(fh.read()) / 1024
+    return p.returncode, p.stdout, p.stderr, rss_mb, wall
 
 
 def write(tmp_path, data, name="s.yaml"):

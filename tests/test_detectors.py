@@ -335,13 +335,11 @@ def test_every_detector_finds_a_3_deg_aileron_lock_on_own_model_data(method, mod
 
 
 def test_chunks_do_not_change_any_detector():
-    from fdd_harness.detectors import chi2, surface
-
     meas, cmd = own_model_flight(700, aileron_offset_rad=math.radians(3.0), start=300)
     rec, cfg = record(meas, cmd), robust(modes=FOUR)
-    for mod in (chi2, surface):
-        whole = mod.detect(rec, cfg, PARAMS, chunk_steps=10_000)
-        part = mod.detect(rec, cfg, PARAMS, chunk_steps=7)
+    for method in ("residual_chi2", "surface_estimate"):
+        whole = run_detector(method, rec, cfg, PARAMS, chunk_steps=10_000)
+        part = run_detector(method, rec, cfg, PARAMS, chunk_steps=7)
         np.testing.assert_array_equal(whole.declared, part.declared)
         np.testing.assert_array_equal(whole.fused, part.fused)
     a = run_imm(meas, cmd, PARAMS, DT, cfg, chunk_steps=10_000)

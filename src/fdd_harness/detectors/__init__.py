@@ -18,12 +18,13 @@ runs over a :class:`~.base.Record` and returns a :class:`~.base.DetectorResult`,
 
 from __future__ import annotations
 
+import time
 from dataclasses import replace
 
 import numpy as np
 
 from fdd_harness.detectors.base import ALL_MODES, DetectorResult, Record
-from fdd_harness.detectors.mmae import BankConfig
+from fdd_harness.detectors.mmae import CHUNK_STEPS, BankConfig
 
 METHODS = ("mmae_ukf", "mmae_ekf", "imm", "residual_chi2", "surface_estimate")
 #: The settings only one method reads (set for another method: an error).
@@ -36,7 +37,7 @@ METHOD_FIELDS = {"switch_probability": ("imm",),
 PRIMARY_NAME = "primary"
 
 __all__ = ["ALL_MODES", "METHODS", "BankConfig", "DetectorResult", "Record", "config_from",
-           "run_detector"]
+           "make_runner", "run_detector"]
 
 
 def config_from(fdd, noise) -> BankConfig:
@@ -70,37 +71,52 @@ def config_from(fdd, noise) -> BankConfig:
 _WARM: set = set()
 
 
-def run_detector(method: str, record: Record, cfg: BankConfig,
-                 params: np.ndarray) -> DetectorResult:
+def run_detector(method: str, record: Record, cfg: BankConfig, params: np.ndarray,
+                 chunk_steps: int = CHUNK_STEPS) -> DetectorResult:
     """Run ``method`` with settings ``cfg`` over ``record`` (``params``: the onboard model's,
-    :func:`fdd_harness.model.default_params`). The first call of a method in a process runs
-    it over the record's first samples first, so its reported cost (``wall_s``) is the
-    steady cost, not the loading of its compiled code."""
+    :func:`fdd_harness.model.default_params`), in chunks of ``chunk_steps`` samples (the
+    result does not depend on it). The first call of a method in a process runs it over the
+    record's first samples first, so its reported cost (``wall_s``) is the steady cost, not
+    the loading of its compiled code."""
     key = (method, len(cfg.modes))
     if key not in _WARM:
         _WARM.add(key)
         k = min(3, record.n)
         _run(method, Record(record.t_s[:k], record.meas[:k], record.cmd[:k], record.dt_s),
-             cfg, params)
-    return _run(method, record, cfg, params)
+             cfg, params, chunk_steps)
+    return _run(method, record, cfg, params, chunk_steps)
 
 
-def _run(method: str, record: Record, cfg: BankConfig, params: np.ndarray) -> DetectorResult:
+def make_runner(method: str, cfg: BankConfig, params: np.ndarray, dt_s: float):
+    """The resumable runner of ``method`` (its module's ``*Runner``): what both the
+    whole-record path (:func:`run_detector`) and the online one
+    (:class:`fdd_harness.detectors.online.OnlineDetector`) advance."""
     if method in ("mmae_ukf", "mmae_ekf"):
-        from fdd_harness.detectors import mmae
+        from fdd_harness.detectors.mmae import BankRunner
 
-        want = "ekf" if method == "mmae_ekf" else "ukf"
-        return mmae.detect(record, replace(cfg, filter=want), params, method)
+        return BankRunner(replace(cfg, filter="ekf" if method == "mmae_ekf" else "ukf"),
+                          params, dt_s)
     if method == "imm":
-        from fdd_harness.detectors import imm
+        from fdd_harness.detectors.imm import ImmRunner
 
-        return imm.detect(record, cfg, params)
+        return ImmRunner(cfg, params, dt_s)
     if method == "residual_chi2":
-        from fdd_harness.detectors import chi2
+        from fdd_harness.detectors.chi2 import Chi2Runner
 
-        return chi2.detect(record, cfg, params)
+        return Chi2Runner(cfg, params, dt_s)
     if method == "surface_estimate":
-        from fdd_harness.detectors import surface
+        from fdd_harness.detectors.surface import SurfaceRunner
 
-        return surface.detect(record, cfg, params)
+        return SurfaceRunner(cfg, params, dt_s)
     raise ValueError(f"method {method!r}: expected one of {METHODS}")
+
+
+def _run(method: str, record: Record, cfg: BankConfig, params: np.ndarray,
+         chunk_steps: int) -> DetectorResult:
+    from fdd_harness.detectors.mmae import drive, prepare
+
+    t0 = time.perf_counter()
+    runner = make_runner(method, cfg, params, record.dt_s)
+    z, c = prepare(record.meas, record.cmd, cfg, record.dt_s)
+    out, status = drive(runner, z, c, chunk_steps)
+    return runner.result(out, status, time.perf_counter() - t0)

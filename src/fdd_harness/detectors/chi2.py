@@ -20,15 +20,13 @@ stand for ``confirm_samples`` samples running (the same confirmation as the bank
 
 from __future__ import annotations
 
-import time
-
 import numba
 import numpy as np
 from scipy.stats import chi2 as chi2_dist
 
-from fdd_harness.detectors.base import THREE_MODES, DetectorResult, Record, filter_name
+from fdd_harness.detectors.base import THREE_MODES, DetectorResult, filter_name
 from fdd_harness.detectors.kernels import NMAX, confirm_step, sigma_weights, ukf_step
-from fdd_harness.detectors.mmae import CHUNK_STEPS, BankConfig, drive, prepare
+from fdd_harness.detectors.mmae import BankConfig
 from fdd_harness.model import N_STATES, SX
 
 M = N_STATES
@@ -159,12 +157,3 @@ class Chi2Runner:
     def sample(self, out: dict, row: int) -> tuple:
         return (self.modes[out["declared"][row]], out["states"][row].copy(), {}, None, None,
                 None)
-
-
-def detect(record: Record, cfg: BankConfig, params: np.ndarray,
-           chunk_steps: int = CHUNK_STEPS) -> DetectorResult:
-    t0 = time.perf_counter()
-    runner = Chi2Runner(cfg, params, record.dt_s)
-    z, c = prepare(record.meas, record.cmd, cfg, record.dt_s)
-    out, status = drive(runner, z, c, chunk_steps)
-    return runner.result(out, status, time.perf_counter() - t0)

@@ -18,20 +18,17 @@ floor, moving average, ratio decision and confirmation as the MMAE bank's.
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import replace
 
 import numba
 import numpy as np
 
-from fdd_harness.detectors.base import DetectorResult, Record
 from fdd_harness.detectors.kernels import NMAX, chain_step, ukf_step
 from fdd_harness.detectors.mmae import (
     CHUNK_STEPS,
     BankConfig,
     BankResult,
     BankRunner,
-    as_result,
     drive,
     filter_index,
     fuse_row,
@@ -205,9 +202,3 @@ def run_imm(meas: np.ndarray, cmd: np.ndarray, params: np.ndarray, dt_s: float,
     z, c = prepare(meas, cmd, cfg, dt_s)
     out, status = drive(runner, z, c, chunk_steps)
     return runner.bank_result(out, status)
-
-
-def detect(record: Record, cfg: BankConfig, params: np.ndarray) -> DetectorResult:
-    t0 = time.perf_counter()
-    res = run_imm(record.meas, record.cmd, params, record.dt_s, cfg)
-    return as_result(res, "imm", cfg, time.perf_counter() - t0)

@@ -13,7 +13,6 @@ The EKF variant linearises the same model by central differences
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import asdict, dataclass
 
 import numba
@@ -25,7 +24,6 @@ from fdd_harness.detectors.base import (
     MODE_KIND,
     THREE_MODES,
     DetectorResult,
-    Record,
     filter_name,
 )
 from fdd_harness.detectors.inputs import model_inputs
@@ -516,10 +514,3 @@ def as_result(bank: BankResult, method: str, cfg: BankConfig, wall_s: float) -> 
                        for j, m in enumerate(cfg.modes)},
         settings=cfg.settings(), wall_s=wall_s,
         probabilities={"raw": bank.raw, "filtered": bank.filtered, "decided": bank.decided})
-
-
-def detect(record: Record, cfg: BankConfig, params: np.ndarray, method: str) -> DetectorResult:
-    """``mmae_ukf`` / ``mmae_ekf`` over a record."""
-    t0 = time.perf_counter()
-    bank = run_bank(record.meas, record.cmd, params, record.dt_s, cfg)
-    return as_result(bank, method, cfg, time.perf_counter() - t0)

@@ -16,36 +16,13 @@ from typing import NamedTuple
 
 import numpy as np
 
+from fdd_harness.detectors import make_runner
 from fdd_harness.detectors.base import DetectorResult, Record
 from fdd_harness.detectors.inputs import InputsState, inputs_chunk
 from fdd_harness.detectors.mmae import BankConfig
 from fdd_harness.model import N_STATES
 
 M = N_STATES
-
-
-def make_runner(method: str, cfg: BankConfig, params: np.ndarray, dt_s: float):
-    """The resumable runner of ``method`` (its module's ``*Runner``)."""
-    from dataclasses import replace
-
-    if method in ("mmae_ukf", "mmae_ekf"):
-        from fdd_harness.detectors.mmae import BankRunner
-
-        return BankRunner(replace(cfg, filter="ekf" if method == "mmae_ekf" else "ukf"),
-                          params, dt_s)
-    if method == "imm":
-        from fdd_harness.detectors.imm import ImmRunner
-
-        return ImmRunner(cfg, params, dt_s)
-    if method == "residual_chi2":
-        from fdd_harness.detectors.chi2 import Chi2Runner
-
-        return Chi2Runner(cfg, params, dt_s)
-    if method == "surface_estimate":
-        from fdd_harness.detectors.surface import SurfaceRunner
-
-        return SurfaceRunner(cfg, params, dt_s)
-    raise ValueError(f"method {method!r}: unknown")
 
 
 class OnlineSample(NamedTuple):

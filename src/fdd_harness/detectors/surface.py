@@ -11,15 +11,14 @@ keeps the model mismatch of a well-estimated surface (sigma small) from reading 
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import replace
 
 import numba
 import numpy as np
 
-from fdd_harness.detectors.base import ALL_MODES, DetectorResult, Record, filter_name
+from fdd_harness.detectors.base import ALL_MODES, DetectorResult, filter_name
 from fdd_harness.detectors.kernels import NMAX, confirm_step, sigma_weights, ukf_step
-from fdd_harness.detectors.mmae import CHUNK_STEPS, BankConfig, drive, prepare
+from fdd_harness.detectors.mmae import BankConfig
 from fdd_harness.model import N_STATES
 
 M = N_STATES
@@ -128,12 +127,3 @@ class SurfaceRunner:
         st = out["states"][row]
         return (self.modes[out["declared"][row]], st[:M].copy(),
                 {"aileron": float(st[M]), "elevator": float(st[M + 1])}, None, None, None)
-
-
-def detect(record: Record, cfg: BankConfig, params: np.ndarray,
-           chunk_steps: int = CHUNK_STEPS) -> DetectorResult:
-    t0 = time.perf_counter()
-    runner = SurfaceRunner(cfg, params, record.dt_s)
-    z, c = prepare(record.meas, record.cmd, cfg, record.dt_s)
-    out, status = drive(runner, z, c, chunk_steps)
-    return runner.result(out, status, time.perf_counter() - t0)

@@ -25,7 +25,13 @@ import numpy as np
 from scipy.stats import chi2 as chi2_dist
 
 from fdd_harness.detectors.base import THREE_MODES, DetectorResult, filter_name
-from fdd_harness.detectors.kernels import NMAX, confirm_step, sigma_weights, ukf_step
+from fdd_harness.detectors.kernels import (
+    NMAX,
+    confirm_step,
+    filter_scratch,
+    sigma_weights,
+    ukf_step,
+)
 from fdd_harness.detectors.mmae import BankConfig
 from fdd_harness.model import N_STATES, SX
 
@@ -58,14 +64,7 @@ def chi2_chunk(k0, k1, base, meas, cmd, prm, dt, x, P, Q, R, wm0, wc0, wi, csq, 
     """Steps ``k0 <= k < k1`` (rows ``k - base``), resumable: ``x``, ``P`` the filter,
     ``hist`` (3, W) the windows of the total and the two group statistics, ``run`` the
     confirmation."""
-    sig = np.empty((2 * NMAX + 1, NMAX))
-    prop = np.empty((2 * NMAX + 1, NMAX))
-    L = np.empty((NMAX, NMAX))
-    work = np.empty((NMAX, NMAX))
-    xdot = np.empty(NMAX)
-    res = np.empty(M)
-    S = np.empty((M, M))
-    ll = np.empty(3)
+    sig, prop, L, work, xdot, res, S, ll = filter_scratch()
     for k in range(k0, k1):
         i = k - base
         ok = ukf_step(x, P, M, 0, cmd[i], 0.0, 0.0, meas[i], prm, dt, Q, R, wm0, wc0, wi,

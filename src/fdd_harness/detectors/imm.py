@@ -23,7 +23,13 @@ from dataclasses import replace
 import numba
 import numpy as np
 
-from fdd_harness.detectors.kernels import NMAX, chain_step, ukf_step
+from fdd_harness.detectors.kernels import (
+    NMAX,
+    chain_step,
+    filter_scratch,
+    keep_filter,
+    ukf_step,
+)
 from fdd_harness.detectors.mmae import (
     CHUNK_STEPS,
     BankConfig,
@@ -107,14 +113,7 @@ def imm_chunk(k0, k1, base, meas, cmd, prm, dt, kinds, T, x, P, p, hist, run, Q,
     nf = kinds.shape[0]
     ia = filter_index(kinds, 1)
     ie = filter_index(kinds, 2)
-    sig = np.empty((2 * NMAX + 1, NMAX))
-    prop = np.empty((2 * NMAX + 1, NMAX))
-    L = np.empty((NMAX, NMAX))
-    work = np.empty((NMAX, NMAX))
-    xdot = np.empty(NMAX)
-    res = np.empty(M)
-    S = np.empty((M, M))
-    ll = np.empty(3)
+    sig, prop, L, work, xdot, res, S, ll = filter_scratch()
     logp = np.empty(nf)
     cbar = np.empty(nf)
     xf = np.zeros((nf, NMAX))
@@ -122,7 +121,6 @@ def imm_chunk(k0, k1, base, meas, cmd, prm, dt, kinds, T, x, P, p, hist, run, Q,
     xm = np.empty((nf, NMAX))
     Pm = np.empty((nf, NMAX, NMAX))
     slot = np.empty(NMAX, dtype=np.int64)
-    log2pi = math.log(2.0 * math.pi)
     for k in range(k0, k1):
         i = k - base
         other_a = cmd[i, 0]
@@ -158,14 +156,8 @@ def imm_chunk(k0, k1, base, meas, cmd, prm, dt, kinds, T, x, P, p, hist, run, Q,
                           res, S, ll)
             if not ok:
                 return k
-            maha_out[i, f] = ll[0]
-            repairs[i, f] = int(ll[2])
-            loglik = -0.5 * ll[0]
-            if use_alpha_term:
-                loglik += -0.5 * ll[1] - 0.5 * M * log2pi
-            logp[f] = math.log(cbar[f]) + loglik
-            for j in range(n):
-                states[f, i, j] = x[f, j]
+            keep_filter(f, i, n, x, ll, math.log(cbar[f]), use_alpha_term, states, logp,
+                        maha_out, repairs)
         declared[i] = chain_step(k, logp, p, floor, hist, filt[i], dec[i], run,
                                  ratio_threshold, confirm_p, confirm_n)
         raw[i] = p

@@ -84,6 +84,31 @@ def _robust_chol(A, n, L, work):
     return 1
 
 
+@numba.njit(cache=True, inline="always")
+def filter_scratch():
+    """The work arrays one filter step needs (any hypothesis): sigma points and their
+    images, a factor, a work matrix, a state-sized vector, the residual, S and the
+    (maha, log|S|, repairs) triple. Allocated once per chunk, shared by the filters."""
+    return (np.empty((2 * NMAX + 1, NMAX)), np.empty((2 * NMAX + 1, NMAX)),
+            np.empty((NMAX, NMAX)), np.empty((NMAX, NMAX)), np.empty(NMAX), np.empty(M),
+            np.empty((M, M)), np.empty(3))
+
+
+@numba.njit(cache=True, inline="always")
+def keep_filter(f, i, n, x, ll, log_prior, use_alpha_term, states, logp, maha_out, repairs):
+    """After filter ``f``'s step at row ``i``: its state into ``states``, its r' S^-1 r and
+    repairs, and ``logp[f] = log prior + log likelihood`` (the paper's ``-J``, plus the
+    ``alpha`` term when asked) for the classifier chain."""
+    maha_out[i, f] = ll[0]
+    repairs[i, f] = int(ll[2])
+    loglik = -0.5 * ll[0]
+    if use_alpha_term:
+        loglik += -0.5 * ll[1] - 0.5 * M * math.log(2.0 * math.pi)
+    logp[f] = log_prior + loglik
+    for j in range(n):
+        states[f, i, j] = x[f, j]
+
+
 @numba.njit(cache=True)
 def kind_dim(kind):
     """States of a filter of hypothesis ``kind``."""

@@ -33,6 +33,9 @@ from fdd_harness.detectors.kernels import (
     chain_start,
     chain_step,
     ekf_step,
+    filter_scratch,
+    keep_filter,
+    kind_dim,
     sigma_weights,
     ukf_step,
 )
@@ -246,16 +249,8 @@ def mmae_chunk(k0, k1, base, meas, cmd, prm, dt, kinds, use_ekf, x, P, p, hist, 
     nf = kinds.shape[0]
     ia = filter_index(kinds, 1)
     ie = filter_index(kinds, 2)
-    sig = np.empty((2 * NMAX + 1, NMAX))
-    prop = np.empty((2 * NMAX + 1, NMAX))
-    L = np.empty((NMAX, NMAX))
-    work = np.empty((NMAX, NMAX))
-    xdot = np.empty(NMAX)
-    res = np.empty(M)
-    S = np.empty((M, M))
-    ll = np.empty(3)
+    sig, prop, L, work, xdot, res, S, ll = filter_scratch()
     logp = np.empty(nf)
-    log2pi = math.log(2.0 * math.pi)
     for k in range(k0, k1):
         i = k - base
         other_a = cmd[i, 0]
@@ -266,7 +261,7 @@ def mmae_chunk(k0, k1, base, meas, cmd, prm, dt, kinds, use_ekf, x, P, p, hist, 
             if ie >= 0:
                 other_e = x[ie, M]
         for f in range(nf):
-            n = M if kinds[f] == 0 else (M + 2 if kinds[f] == 3 else M + 1)
+            n = kind_dim(kinds[f])
             if use_ekf:
                 ok = ekf_step(x[f], P[f], n, kinds[f], cmd[i], other_a, other_e, meas[i],
                               prm, dt, Q[f], R, sig, prop, L, work, xdot, res, S, ll)
@@ -276,14 +271,8 @@ def mmae_chunk(k0, k1, base, meas, cmd, prm, dt, kinds, use_ekf, x, P, p, hist, 
                               work, xdot, res, S, ll)
             if not ok:
                 return k
-            maha_out[i, f] = ll[0]
-            repairs[i, f] = int(ll[2])
-            loglik = -0.5 * ll[0]
-            if use_alpha_term:
-                loglik += -0.5 * ll[1] - 0.5 * M * log2pi
-            logp[f] = math.log(p[f]) + loglik
-            for j in range(n):
-                states[f, i, j] = x[f, j]
+            keep_filter(f, i, n, x, ll, math.log(p[f]), use_alpha_term, states, logp,
+                        maha_out, repairs)
         declared[i] = chain_step(k, logp, p, floor, hist, filt[i], dec[i], run,
                                  ratio_threshold, confirm_p, confirm_n)
         raw[i] = p

@@ -17,7 +17,13 @@ import numba
 import numpy as np
 
 from fdd_harness.detectors.base import ALL_MODES, DetectorResult, filter_name
-from fdd_harness.detectors.kernels import NMAX, confirm_step, sigma_weights, ukf_step
+from fdd_harness.detectors.kernels import (
+    NMAX,
+    confirm_step,
+    filter_scratch,
+    sigma_weights,
+    ukf_step,
+)
 from fdd_harness.detectors.mmae import BankConfig
 from fdd_harness.model import N_STATES
 
@@ -29,14 +35,7 @@ def surface_chunk(k0, k1, base, meas, cmd, prm, dt, x, P, Q, R, wm0, wc0, wi, cs
                   min_offset, four_modes, confirm_n, run, states, z_score, declared, repairs):
     """Steps ``k0 <= k < k1`` (rows ``k - base``), resumable (``x``, ``P``, ``run`` carry
     the state)."""
-    sig = np.empty((2 * NMAX + 1, NMAX))
-    prop = np.empty((2 * NMAX + 1, NMAX))
-    L = np.empty((NMAX, NMAX))
-    work = np.empty((NMAX, NMAX))
-    xdot = np.empty(NMAX)
-    res = np.empty(M)
-    S = np.empty((M, M))
-    ll = np.empty(3)
+    sig, prop, L, work, xdot, res, S, ll = filter_scratch()
     n = M + 2
     for k in range(k0, k1):
         i = k - base

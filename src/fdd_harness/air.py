@@ -80,10 +80,5 @@ class Air:
     def still(self) -> bool:
         return not any(self.wind_ned_mps) and self.turbulence is None and not self.gusts
 
-    @property
-    def stateful(self) -> bool:
-        """Turbulence and gusts keep state in JSBSim across runs: fly them on a new plant."""
-        return self.turbulence is not None or bool(self.gusts)
-
 
 STILL_AIR = Air()

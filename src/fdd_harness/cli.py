@@ -126,23 +126,27 @@ def _compile_note() -> None:
               flush=True)
 
 
-def _cmd_run(args: argparse.Namespace) -> int:
-    from fdd_harness.record import (
-        OutputError,
-        check_out_dir,
-        replace_dir,
-        write_columns,
-        write_json,
-    )
+def _scenario_and_out(scenario_file, out_dir, kind: str):
+    """The scenario (None when no file is given) and the checked output folder, before any
+    work: a bad file or --out is exit 2 now."""
+    from fdd_harness.record import OutputError, check_out_dir
     from fdd_harness.scenario import ScenarioError, read_yaml, validate_mapping
 
     try:
-        data = read_yaml(args.file)  # read once: its kind, then the scenario
-        _expect_kind(args.file, "scenario", data)
-        scn = validate_mapping(data, str(args.file))
-        out = check_out_dir(args.out, "run")  # before any work: a bad --out is exit 2 now
+        scn = None
+        if scenario_file:
+            data = read_yaml(scenario_file)  # read once: its kind, then the scenario
+            _expect_kind(scenario_file, "scenario", data)
+            scn = validate_mapping(data, str(scenario_file))
+        return scn, check_out_dir(out_dir, kind)
     except (ScenarioError, OutputError) as exc:
         raise UsageError(exc.errors) from None
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from fdd_harness.record import replace_dir, write_columns, write_json
+
+    scn, out = _scenario_and_out(args.file, args.out, "run")
     _compile_note()
     from fdd_harness.simulate import exact_columns, run_scenario
 
@@ -270,28 +274,12 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
 
 def _cmd_replay(args: argparse.Namespace) -> int:
-    from fdd_harness.record import (
-        OutputError,
-        check_out_dir,
-        replace_dir,
-        write_columns,
-        write_json,
-    )
-    from fdd_harness.scenario import ScenarioError, read_yaml, validate_mapping
+    from fdd_harness.record import replace_dir, write_columns, write_json
+    from fdd_harness.replay import LogError, replay
+    from fdd_harness.scenario import ScenarioError
 
+    scn, out = _scenario_and_out(args.scenario, args.out, "replay")
     try:
-        if args.scenario:
-            data = read_yaml(args.scenario)
-            _expect_kind(args.scenario, "scenario", data)
-            scn = validate_mapping(data, str(args.scenario))
-        out = check_out_dir(args.out, "replay")
-    except (ScenarioError, OutputError) as exc:
-        raise UsageError(exc.errors) from None
-    from fdd_harness.replay import LogError, default_scenario, read_log, replay
-
-    try:
-        if not args.scenario:
-            scn = default_scenario(read_log(args.log), str(args.log))
         _compile_note()
         summary, table = replay(args.log, scn, scenario_file=args.scenario)
     except (LogError, ScenarioError) as exc:

@@ -235,16 +235,20 @@ def faults_from_true_mode(t_s: np.ndarray, true_mode: np.ndarray) -> list[Simple
     return out
 
 
-def replay(log_path: str | Path, scn, *, scenario_file: str | None = None) -> tuple[dict, dict]:
+def replay(log_path: str | Path, scn=None, *,
+           scenario_file: str | None = None) -> tuple[dict, dict]:
     """Run the scenario's detectors (``scn``: a :class:`fdd_harness.scenario.Scenario`, its
-    ``fdd`` and ``compare``) over the log; returns the summary and the declarations table
-    (named columns). Scored against the scenario's faults when it has some, else against
-    the log's ``true_mode``, else not scored (declarations only)."""
+    ``fdd`` and ``compare``; None: :func:`default_scenario` of the log) over the log;
+    returns the summary and the declarations table (named columns). Scored against the
+    scenario's faults when it has some, else against the log's ``true_mode``, else not
+    scored (declarations only)."""
     from fdd_harness.scenario import file_sha256
     from fdd_harness.simulate import detector_configs, versions
 
     t0 = time.perf_counter()
     log = read_log(log_path)
+    if scn is None:
+        scn = default_scenario(log, str(log_path))
     rec = log.record
     if abs(rec.dt_s - scn.dt_s) > DT_TOLERANCE_S:
         raise LogError([f"{log_path}: column t_s: the log's step is {rec.dt_s:.6g} s, the "

@@ -25,14 +25,23 @@ from fdd_harness.plant import Plant  # noqa: E402
 from fdd_harness.scenario import FddCfg  # noqa: E402
 from fdd_harness.sensors import NoiseStd  # noqa: E402
 
+NOISE = NoiseStd(0.02, 0.02, 0.02)
+
+
+def lock_record(duration_s: float, start_s: float, end_s: float) -> Record:
+    """A JSBSim flight at 30 m/s, the paper's noise, a 3 deg aileron lock over the window:
+    the record the detector benchmarks run over."""
+    rec = fly(Plant(), airspeed_mps=30.0, altitude_m=300.0, duration_s=duration_s,
+              targets=None, gains=None,
+              faults=[Fault("aileron", "lock_in_place", start_s, end_s,
+                            position_rad=math.radians(3.0))],
+              noise=NOISE, seed_sequence=np.random.SeedSequence(0))
+    return Record(rec.t_s, rec.meas, rec.cmd, 0.01)
+
 
 def main(repeats: int = 3) -> dict:
-    noise = NoiseStd(0.02, 0.02, 0.02)
-    rec = fly(Plant(), airspeed_mps=30.0, altitude_m=300.0, duration_s=150.0, targets=None,
-              gains=None, faults=[Fault("aileron", "lock_in_place", 30.0, 60.0,
-                                        position_rad=math.radians(3.0))],
-              noise=noise, seed_sequence=np.random.SeedSequence(0))
-    record = Record(rec.t_s, rec.meas, rec.cmd, 0.01)
+    noise = NOISE
+    record = lock_record(150.0, 30.0, 60.0)
     params = default_params()
     out: dict = {}
     for modes in (list(ALL_MODES[:3]), list(ALL_MODES)):
@@ -48,7 +57,7 @@ def main(repeats: int = 3) -> dict:
     n_ref = 1500
     cfg = config_from(FddCfg.model_validate({"preset": "paper"}), noise)
     t0 = time.perf_counter()
-    filterpy_bank(rec.meas, rec.cmd, params, 0.01, cfg, n_ref)
+    filterpy_bank(record.meas, record.cmd, params, 0.01, cfg, n_ref)
     ref = (n_ref - 1) / (time.perf_counter() - t0)
     print(f"{'detector/modes':24} {'steps/s':>9} {'us/step':>8} {'x filterpy bank':>16}")
     for k, v in out.items():

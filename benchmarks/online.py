@@ -8,27 +8,21 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 import time
+from pathlib import Path
 
-import numpy as np
-
-from fdd_harness.detectors import METHODS, Record, config_from, run_detector
-from fdd_harness.detectors.online import OnlineDetector
-from fdd_harness.faults import Fault
-from fdd_harness.flight import fly
-from fdd_harness.model import default_params
-from fdd_harness.plant import Plant
-from fdd_harness.scenario import FddCfg
-from fdd_harness.sensors import NoiseStd
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from detectors import NOISE, lock_record  # noqa: E402
+from fdd_harness.detectors import METHODS, config_from, run_detector  # noqa: E402
+from fdd_harness.detectors.online import OnlineDetector  # noqa: E402
+from fdd_harness.model import default_params  # noqa: E402
+from fdd_harness.scenario import FddCfg  # noqa: E402
 
 
 def main(repeats: int = 3) -> dict:
-    noise = NoiseStd(0.02, 0.02, 0.02)
-    rec = fly(Plant(), airspeed_mps=30.0, altitude_m=300.0, duration_s=60.0, targets=None,
-              gains=None, faults=[Fault("aileron", "lock_in_place", 30.0, 40.0,
-                                        position_rad=math.radians(3.0))],
-              noise=noise, seed_sequence=np.random.SeedSequence(0))
-    record = Record(rec.t_s, rec.meas, rec.cmd, 0.01)
+    noise = NOISE
+    record = lock_record(60.0, 30.0, 40.0)
     params = default_params()
     out = {}
     print(f"{'method':18} {'whole us/step':>14} {'online us/step':>15} {'ratio':>6}")

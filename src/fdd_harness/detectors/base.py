@@ -26,6 +26,12 @@ def filter_name(filter_type: str, mode: str) -> str:
     return f"{filter_type}{kind}" if kind == 0 else f"{filter_type}{kind}_{mode.replace('+', '_')}"
 
 
+def single_filter_modes(modes) -> tuple[str, ...]:
+    """What a one-filter detector (chi-square, surface estimate) can declare: the three
+    single modes, and ``aileron+elevator`` when the settings list it."""
+    return ALL_MODES if "aileron+elevator" in modes else THREE_MODES
+
+
 def canonical_modes(modes) -> tuple[str, ...]:
     """``modes`` in code order; ValueError unless it is the three single modes, with or
     without ``aileron+elevator``."""

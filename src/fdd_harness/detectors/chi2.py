@@ -24,7 +24,7 @@ import numba
 import numpy as np
 from scipy.stats import chi2 as chi2_dist
 
-from fdd_harness.detectors.base import THREE_MODES, DetectorResult, filter_name
+from fdd_harness.detectors.base import DetectorResult, filter_name, single_filter_modes
 from fdd_harness.detectors.kernels import (
     NMAX,
     confirm_step,
@@ -110,7 +110,7 @@ class Chi2Runner:
     def __init__(self, cfg: BankConfig, params: np.ndarray, dt_s: float) -> None:
         self.cfg, self.params, self.dt_s = cfg, params, float(dt_s)
         self.four = "aileron+elevator" in cfg.modes
-        self.modes = THREE_MODES + (("aileron+elevator",) if self.four else ())
+        self.modes = single_filter_modes(cfg.modes)
         self.x = np.zeros(NMAX)
         self.P = cfg.P0()[0].copy()
         self.Q, self.R = cfg.Q()[0], cfg.R()

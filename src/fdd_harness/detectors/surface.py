@@ -16,7 +16,7 @@ from dataclasses import replace
 import numba
 import numpy as np
 
-from fdd_harness.detectors.base import ALL_MODES, DetectorResult, filter_name
+from fdd_harness.detectors.base import ALL_MODES, DetectorResult, filter_name, single_filter_modes
 from fdd_harness.detectors.kernels import (
     NMAX,
     confirm_step,
@@ -80,7 +80,7 @@ class SurfaceRunner:
     def __init__(self, cfg: BankConfig, params: np.ndarray, dt_s: float) -> None:
         self.cfg, self.params, self.dt_s = cfg, params, float(dt_s)
         self.four = "aileron+elevator" in cfg.modes
-        self.modes = ALL_MODES if self.four else ALL_MODES[:3]
+        self.modes = single_filter_modes(cfg.modes)
         full = replace(cfg, modes=ALL_MODES)  # the 10-state filter's Q and P0, as the bank's
         self.P = full.P0()[3].copy()
         self.Q, self.R = full.Q()[3], cfg.R()

@@ -151,6 +151,38 @@ def test_wild_data_gives_no_silent_nan():
         assert sum(res.repair_counts[1:]) > 0  # ... and the repair path ran, counted
 
 
+def test_steady_wind_in_a_turn_reads_as_no_turbulence():
+    """The turbulence intensity is judged in the level frame: a steady 10 m/s wind seen
+    from an aircraft turning at 0.2 rad/s (in body axes it turns with the aircraft) reads
+    as still air; the same wind with a 1 m/s gust on top does not."""
+    from fdd_harness.detectors.inputs import model_inputs
+    from fdd_harness.sensors import MX
+
+    n, dt, r = 3000, 0.01, 0.2
+    cfg = BankConfig(air_relative=True, turbulence_q_rate_per_m=0.5,
+                     turbulence_floor_mps=0.05)
+
+    def record(gust_mps):
+        psi = r * dt * np.arange(n)
+        wind_ned = np.stack([np.full(n, 10.0), np.zeros(n), np.zeros(n)], axis=1)
+        wind_ned[:, 2] += gust_mps * np.sin(2 * np.pi * 0.5 * dt * np.arange(n))
+        body = np.stack([wind_ned[:, 0] * np.cos(psi) + wind_ned[:, 1] * np.sin(psi),
+                         -wind_ned[:, 0] * np.sin(psi) + wind_ned[:, 1] * np.cos(psi),
+                         wind_ned[:, 2]], axis=1)
+        meas = np.zeros((n, 12))
+        meas[:, 0] = 30.0 + body[:, 0]  # flying along x at 30 m/s through the air
+        meas[:, 1:3] = body[:, 1:3]
+        meas[:, MX["r_rad_s"]] = r
+        meas[:, MX["airspeed_mps"]] = 30.0
+        return model_inputs(meas, np.zeros((n, 4)), cfg, dt)
+
+    still, gusty = record(0.0), record(1.0)
+    assert np.abs(still[300:, 11]).max() < 1e-6  # the steady wind: no turbulence
+    assert np.all(still[300:, 8:11] == 0.0)
+    # the body-axis wind swings by 20 m/s over the turn: judged there, it would read ~7 m/s
+    assert np.median(gusty[300:, 11]) > 0.4 and np.all(gusty[300:, 8] > 0)
+
+
 def test_model_inputs_air_data_actuator_and_adaptive_noise():
     from fdd_harness.detectors.inputs import (
         actuator_positions,
@@ -188,4 +220,4 @@ def test_model_inputs_air_data_actuator_and_adaptive_noise():
     meas = np.zeros((3, 12))
     meas[:, 8] = 30.0
     ins = model_inputs(meas, np.zeros((3, 4)), cfg, 0.01)
-    assert ins.shape == (3, 9) and np.all(ins[:, 7:] == 0.0)
+    assert ins.shape == (3, 12) and np.all(ins[:, 7:] == 0.0)

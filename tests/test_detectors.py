@@ -161,7 +161,7 @@ def test_imm_mixing_equals_filterpy_imm_estimator_on_a_linear_two_mode_system():
             logp[j] = math.log(cbar[j]) - 0.5 * (maha + math.log(np.linalg.det(S))
                                                  + math.log(2 * math.pi))
         kernels.chain_step(k, logp, mu, 0.0, hist, np.zeros(2), np.zeros(2), run, 2.0, 0.9,
-                           1)
+                           1, np.ones(2))
         ref.predict()
         ref.update(z)
         np.testing.assert_allclose(mu, ref.mu, rtol=0, atol=1e-9)

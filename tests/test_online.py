@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from fdd_harness.detectors import METHODS, Record, config_from, run_detector
-from fdd_harness.detectors.inputs import model_inputs, turbulence_intensity
+from fdd_harness.detectors.inputs import level_wind, model_inputs, turbulence_intensity
 from fdd_harness.detectors.online import OnlineDetector, run_online
 from fdd_harness.faults import Fault
 from fdd_harness.flight import fly
@@ -76,10 +76,15 @@ def test_compiled_inputs_equal_their_numpy_statement(rough):
     prev = np.vstack([wind[:1], wind[:-1]])
     np.testing.assert_array_equal(
         c[:, 4:7], clf.moving_average(prev, int(round(cfg.air_smooth_s / 0.01))))
-    sigma = turbulence_intensity(prev, cfg, 0.01)
+    level = level_wind(m, wind, 0.01)
+    sigma = turbulence_intensity(np.vstack([level[:1], level[:-1]]), cfg, 0.01)
     q = cfg.q_velocity_mps
     np.testing.assert_array_equal(c[:, 7], (q + cfg.turbulence_q_velocity_per_mps * sigma)**2
                                   - q**2)
+    for j in range(3):  # each rate's gain weighted per axis
+        b = cfg.q_rate_rad_s + cfg.turbulence_q_rate_per_m * cfg.turbulence_rate_axes[j] * sigma
+        np.testing.assert_array_equal(c[:, 8 + j], b**2 - cfg.q_rate_rad_s**2)
+    np.testing.assert_array_equal(c[:, 11], sigma)
     assert sigma.max() > 0  # the turbulence is seen
 
 

@@ -9,7 +9,7 @@ import json
 import math
 import re
 from pathlib import Path
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 import yaml
 from pydantic import (
@@ -258,12 +258,14 @@ _BANK = BankConfig()
 PRESETS: dict[str, dict[str, Any]] = {
     "paper": {"use_alpha_term": False, "cross_feed": "estimate", "air_relative": False,
               "turbulence_q_velocity_per_mps": 0.0, "turbulence_q_rate_per_m": 0.0,
+              "declare_min_offset_deg": 0.0, "declare_offset_per_mps": 0.0,
               "actuator_tau_s": 0.0},
     # chosen on the held-out tuning sweeps (environment_holdout, tuning_holdout): README
     "robust": {"use_alpha_term": True, "cross_feed": "command", "air_relative": True,
                "air_smooth_s": 0.1, "turbulence_q_velocity_per_mps": 0.15,
-               "turbulence_q_rate_per_m": 1.0, "turbulence_floor_mps": 0.05,
-               "actuator_tau_s": 0.02},
+               "turbulence_q_rate_per_m": 0.3, "turbulence_rate_axes": [1.0, 0.12, 0.14],
+               "turbulence_floor_mps": 0.05, "declare_min_offset_deg": 1.0,
+               "declare_offset_per_mps": 4.0, "actuator_tau_s": 0.02},
 }
 DEFAULT_PRESET = "robust"
 
@@ -303,6 +305,11 @@ class FddCfg(_Strict):
     ratio_threshold: float = Field(_BANK.ratio_threshold, gt=1, le=1e12)
     confirm_probability: float = Field(_BANK.confirm_probability, gt=0, lt=1)
     confirm_samples: int = Field(_BANK.confirm_samples, ge=1, le=MAX_WINDOW_SAMPLES)
+    #: a fault mode is declared only while its surface estimate is this far (deg) from the
+    #: modelled position (0: the paper's decision)
+    declare_min_offset_deg: float = Field(_BANK.declare_min_offset_deg, ge=0, le=30)
+    #: ... plus this (deg) per m/s of the turbulence intensity the air data show
+    declare_offset_per_mps: float = Field(_BANK.declare_offset_per_mps, ge=0, le=30)
     probability_floor: float = Field(_BANK.probability_floor, ge=0, lt=1 / 3)
     use_alpha_term: bool
     cross_feed: Literal["estimate", "command"]
@@ -319,6 +326,9 @@ class FddCfg(_Strict):
     turbulence_q_velocity_per_mps: float = Field(_BANK.turbulence_q_velocity_per_mps, ge=0,
                                                  le=10)
     turbulence_q_rate_per_m: float = Field(_BANK.turbulence_q_rate_per_m, ge=0, le=10)
+    #: the rate gain's weight on the roll, pitch and yaw rate
+    turbulence_rate_axes: list[Annotated[float, Field(ge=0, le=10)]] = Field(
+        list(_BANK.turbulence_rate_axes), min_length=3, max_length=3)
     turbulence_window_s: float = Field(_BANK.turbulence_window_s, gt=0, le=60)
     turbulence_smooth_s: float = Field(_BANK.turbulence_smooth_s, gt=0, le=60)
     air_smooth_s: float = Field(_BANK.air_smooth_s, gt=0, le=60)

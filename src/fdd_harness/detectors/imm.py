@@ -28,6 +28,7 @@ from fdd_harness.detectors.kernels import (
     chain_step,
     filter_scratch,
     keep_filter,
+    offset_gate,
     ukf_step,
 )
 from fdd_harness.detectors.mmae import (
@@ -105,9 +106,9 @@ def _slots(kind, slot):
 
 @numba.njit(cache=True)
 def imm_chunk(k0, k1, base, meas, cmd, prm, dt, kinds, T, x, P, p, hist, run, Q, R, wm0, wc0,
-              wi, csq, use_alpha_term, floor, ratio_threshold, confirm_p, confirm_n,
-              cross_feed_estimates, states, raw, filt, dec, declared, repairs, maha_out,
-              fused):
+              wi, csq, use_alpha_term, floor, ratio_threshold, confirm_p, confirm_n, min_offset,
+              offset_per_mps, cross_feed_estimates, states, raw, filt, dec, declared, repairs,
+              maha_out, fused):
     """Steps ``k0 <= k < k1`` of the IMM, resumable as :func:`mmae.mmae_chunk` is, with the
     same arguments plus the transition matrix ``T``. Returns 0 or the failing step."""
     nf = kinds.shape[0]
@@ -115,6 +116,7 @@ def imm_chunk(k0, k1, base, meas, cmd, prm, dt, kinds, T, x, P, p, hist, run, Q,
     ie = filter_index(kinds, 2)
     sig, prop, L, work, xdot, res, S, ll = filter_scratch()
     logp = np.empty(nf)
+    gate = np.empty(nf)
     cbar = np.empty(nf)
     xf = np.zeros((nf, NMAX))
     Pf = np.zeros((nf, NMAX, NMAX))
@@ -158,8 +160,9 @@ def imm_chunk(k0, k1, base, meas, cmd, prm, dt, kinds, T, x, P, p, hist, run, Q,
                 return k
             keep_filter(f, i, n, x, ll, math.log(cbar[f]), use_alpha_term, states, logp,
                         maha_out, repairs)
+        offset_gate(kinds, x, cmd[i], min_offset, offset_per_mps, gate)
         declared[i] = chain_step(k, logp, p, floor, hist, filt[i], dec[i], run,
-                                 ratio_threshold, confirm_p, confirm_n)
+                                 ratio_threshold, confirm_p, confirm_n, gate)
         raw[i] = p
         fuse_row(filt, states, i, fused)
     return 0
@@ -182,7 +185,9 @@ class ImmRunner(BankRunner):
         return (z, c, self.params, self.dt_s, self.kinds, self.T, self.x, self.P, self.p,
                 self.hist, self.run, self.Q, self.R, *self.weights, cfg.use_alpha_term,
                 cfg.probability_floor, cfg.ratio_threshold, cfg.confirm_probability,
-                cfg.confirm_samples, cfg.cross_feed_estimates, out["states"], out["raw"],
+                cfg.confirm_samples, math.radians(cfg.declare_min_offset_deg),
+                math.radians(cfg.declare_offset_per_mps),
+                cfg.cross_feed_estimates, out["states"], out["raw"],
                 out["filtered"], out["decided"], out["declared"], out["repairs"],
                 out["maha"], out["fused"])
 

@@ -21,8 +21,11 @@ from fdd_harness.sensors import MX
 
 #: Columns of :func:`model_inputs`.
 INPUT_COLUMNS = ("aileron_rad", "elevator_rad", "rudder_rad", "throttle", "wind_u_mps",
-                 "wind_v_mps", "wind_w_mps", "dq_velocity_var", "dq_rate_var")
+                 "wind_v_mps", "wind_w_mps", "dq_velocity_var", "dq_p_var", "dq_q_var",
+                 "dq_r_var", "turbulence_mps")
+N_INPUTS = len(INPUT_COLUMNS)
 _VA, _AL, _BE = MX["airspeed_mps"], MX["alpha_rad"], MX["beta_rad"]
+_PHI, _THETA = MX["phi_rad"], MX["theta_rad"]
 
 
 @numba.njit(cache=True)
@@ -41,17 +44,33 @@ def _ma_push(ring, k, x, mean):
         mean[j] = (ring[nxt, j] - ring[lo % size, j]) / (k + 1 - lo)
 
 
+@numba.njit(cache=True, inline="always")
+def _to_level(meas_row, psi, v, out):
+    """Body-axis ``v`` into the local level frame of the measured roll and pitch and the
+    heading ``psi`` integrated from the measured rates."""
+    cf, sf = math.cos(meas_row[_PHI]), math.sin(meas_row[_PHI])
+    ct, st = math.cos(meas_row[_THETA]), math.sin(meas_row[_THETA])
+    cp, sp = math.cos(psi), math.sin(psi)
+    out[0] = ct * cp * v[0] + (sf * st * cp - cf * sp) * v[1] + (cf * st * cp + sf * sp) * v[2]
+    out[1] = ct * sp * v[0] + (sf * st * sp + cf * cp) * v[1] + (cf * st * sp - sf * cp) * v[2]
+    out[2] = -st * v[0] + sf * ct * v[1] + cf * ct * v[2]
+
+
 @numba.njit(cache=True)
 def inputs_chunk(k0, k1, base, meas, cmd, use_lag, lag_gain, lag_step, pos, use_air,
-                 adaptive, wind_prev, prev_prev, air_ring, smooth_ring, mean_ring, sq_ring,
-                 step_ring, m_smooth, q_vel, g_vel, q_vel2, q_rate, g_rate, q_rate2,
-                 floor_mps, out):
+                 adaptive, wind_prev, prev_prev, level_prev, psi, dt, air_ring, smooth_ring,
+                 mean_ring, sq_ring, step_ring, m_smooth, q_vel, g_vel, q_vel2, q_rate,
+                 g_rate, q_rate2, floor_mps, axes, out):
     """Rows ``k0 <= k < k1`` of the model inputs into ``out[k - base]`` from ``meas[k -
     base]``, ``cmd[k - base]``; the state (``pos`` the modelled surfaces, ``wind_prev`` the
-    wind inferred at the previous sample, ``prev_prev`` the one before, the rings of the
-    moving averages) carries from one call to the next."""
+    body-axis wind inferred at the previous sample, ``level_prev`` the same wind in the
+    level frame, ``prev_prev`` the level-frame wind before it, ``psi`` the integrated
+    heading and its rate at the previous sample, the rings of the moving averages) carries
+    from one call to the next."""
     wind = np.empty(3)
     prev = np.empty(3)
+    lev = np.empty(3)
+    lprev = np.empty(3)
     air = np.empty(3)
     smooth = np.empty(3)
     sq = np.empty(3)
@@ -75,7 +94,7 @@ def inputs_chunk(k0, k1, base, meas, cmd, use_lag, lag_gain, lag_step, pos, use_
                         d = -lag_step
                     pos[j] = pos[j] + d
                 out[i, j] = pos[j]
-        for j in range(4, 9):
+        for j in range(4, N_INPUTS):
             out[i, j] = 0.0
         if not (use_air or adaptive):
             continue
@@ -95,10 +114,21 @@ def inputs_chunk(k0, k1, base, meas, cmd, use_lag, lag_gain, lag_step, pos, use_
             for j in range(3):
                 out[i, 4 + j] = air[j]
         if adaptive:
-            _ma_push(smooth_ring, k, prev, smooth)
+            # the intensity is judged in the level frame, where a steady wind stays steady
+            # while the aircraft turns (in body axes it would turn with the aircraft)
+            # psi = [heading, its rate at the previous sample]: integrated, causal
+            if k > 0:
+                psi[0] += dt * psi[1]
+            ct = max(math.cos(meas[i, _THETA]), 1e-3)
+            psi[1] = (meas[i, 4] * math.sin(meas[i, _PHI])
+                      + meas[i, 5] * math.cos(meas[i, _PHI])) / ct
+            _to_level(meas[i], psi[0], wind, lev)
+            for j in range(3):
+                lprev[j] = lev[j] if k == 0 else level_prev[j]
+            _ma_push(smooth_ring, k, lprev, smooth)
             for j in range(3):
                 sq[j] = smooth[j] * smooth[j]
-                step[j] = 0.0 if k == 0 else prev[j] - prev_prev[j]
+                step[j] = 0.0 if k == 0 else lprev[j] - prev_prev[j]
                 step[j] = step[j] * step[j]
             _ma_push(mean_ring, k, smooth, mean)
             _ma_push(sq_ring, k, sq, msq)
@@ -112,11 +142,15 @@ def inputs_chunk(k0, k1, base, meas, cmd, use_lag, lag_gain, lag_step, pos, use_
             turb = math.sqrt(max(var - noise / m_smooth, 0.0))
             sigma = max(turb - floor_mps, 0.0)
             a = q_vel + g_vel * sigma
-            b = q_rate + g_rate * sigma
             out[i, 7] = a * a - q_vel2
-            out[i, 8] = b * b - q_rate2
+            for j in range(3):  # roll, pitch, yaw rate: the gain weighted per axis
+                b = q_rate + g_rate * axes[j] * sigma
+                out[i, 8 + j] = b * b - q_rate2
+            out[i, 11] = sigma
+            for j in range(3):
+                prev_prev[j] = lprev[j]
+                level_prev[j] = lev[j]
         for j in range(3):
-            prev_prev[j] = prev[j]
             wind_prev[j] = wind[j]
 
 
@@ -139,18 +173,23 @@ class InputsState:
         self.pos = np.zeros(3)
         self.wind_prev = np.zeros(3)
         self.prev_prev = np.zeros(3)
+        self.level_prev = np.zeros(3)
+        self.psi = np.zeros(2)
+        self.dt = float(dt_s)
         self.rings = [np.zeros((size + 1, 3)) for size in (a, self.m, w, w, w)]
         q_v, q_r = cfg.q_velocity_mps, cfg.q_rate_rad_s
         self.q = (q_v, cfg.turbulence_q_velocity_per_mps, q_v**2,
                   q_r, cfg.turbulence_q_rate_per_m, q_r**2)
         self.floor = cfg.turbulence_floor_mps
+        self.axes = np.asarray(cfg.turbulence_rate_axes, dtype=np.float64)
 
     def bind(self, meas: np.ndarray, cmd: np.ndarray, out: np.ndarray) -> tuple:
         """The arguments of :func:`inputs_chunk` after ``k0, k1, base`` for these buffers
         (the state arrays are updated in place, so a bound tuple stays valid)."""
         return (meas, cmd, self.use_lag, self.lag_gain, self.lag_step, self.pos,
-                self.use_air, self.adaptive, self.wind_prev, self.prev_prev, *self.rings,
-                float(self.m), *self.q, self.floor, out)
+                self.use_air, self.adaptive, self.wind_prev, self.prev_prev, self.level_prev,
+                self.psi, self.dt, *self.rings,
+                float(self.m), *self.q, self.floor, self.axes, out)
 
     def advance(self, k0: int, k1: int, meas: np.ndarray, cmd: np.ndarray, base: int,
                 out: np.ndarray) -> None:
@@ -159,15 +198,15 @@ class InputsState:
 
 def model_inputs(meas: np.ndarray, cmd: np.ndarray, cfg, dt_s: float = 0.01) -> np.ndarray:
     """The model's inputs per step, ``[da, de, dr, throttle, wind_u, wind_v, wind_w,
-    dq_vel, dq_rate]``: the commands (through the actuator model when ``cfg.actuator_tau_s``
-    > 0); with ``cfg.air_relative`` the wind in body axes inferred from the previous
-    sample's measurements (what is known when the step is predicted), averaged over
-    ``air_smooth_s``; with adaptive process noise the extra velocity and rate variance
-    (:func:`turbulence_intensity` states it). ``cfg`` is a
+    dq_vel, dq_p, dq_q, dq_r]``: the commands (through the actuator model when
+    ``cfg.actuator_tau_s`` > 0); with ``cfg.air_relative`` the wind in body axes inferred
+    from the previous sample's measurements (what is known when the step is predicted),
+    averaged over ``air_smooth_s``; with adaptive process noise the extra variance of the
+    velocities and of each rate (:func:`turbulence_intensity` states it). ``cfg`` is a
     :class:`fdd_harness.detectors.mmae.BankConfig` (any object with its fields)."""
     meas = np.ascontiguousarray(meas, dtype=np.float64)
     cmd = np.ascontiguousarray(cmd, dtype=np.float64)
-    out = np.zeros((len(cmd), 9))
+    out = np.zeros((len(cmd), N_INPUTS))
     InputsState(cfg, dt_s, meas.shape[1]).advance(0, len(cmd), meas, cmd, 0, out)
     return out
 
@@ -201,3 +240,21 @@ def turbulence_intensity(wind: np.ndarray, cfg, dt_s: float) -> np.ndarray:
     noise_var = 0.5 * clf.moving_average(step**2, w).sum(axis=1)
     turb = np.sqrt(np.clip(var - noise_var / m, 0.0, None))
     return np.clip(turb - cfg.turbulence_floor_mps, 0.0, None)
+
+
+def level_wind(meas: np.ndarray, wind_body: np.ndarray, dt_s: float) -> np.ndarray:
+    """The body-axis wind (n, 3) in the local level frame, the statement in numpy of what
+    :func:`inputs_chunk` judges the turbulence in: rotated by the measured roll and pitch
+    and a heading integrated from the measured rates (``psi_k = psi_{k-1} + dt (q sin phi
+    + r cos phi) / cos theta`` of sample k - 1, ``psi_0 = 0``), so a steady wind stays
+    steady while the aircraft turns."""
+    phi, theta = meas[:, _PHI], meas[:, _THETA]
+    rate = (meas[:, 4] * np.sin(phi) + meas[:, 5] * np.cos(phi)) / np.maximum(np.cos(theta),
+                                                                                1e-3)
+    psi = np.zeros(len(meas))
+    for k in range(1, len(meas)):  # the same additions, in the same order
+        psi[k] = psi[k - 1] + dt_s * rate[k - 1]
+    out = np.empty_like(wind_body)
+    for k in range(len(meas)):
+        _to_level(meas[k], psi[k], wind_body[k], out[k])
+    return out

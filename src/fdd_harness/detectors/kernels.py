@@ -211,11 +211,11 @@ def _update(x, P, n, z, R, L, work, xdot, res, S, sig, repairs, loglik_out):
 def ukf_step(x, P, n, kind, cmd, other_a, other_e, z, prm, dt, Q, R, wm0, wc0, wi, c_sqrt,
              sig, prop, L, work, xdot, res, S, loglik_out):
     """Unscented predict with ``cmd = [da, de, dr, throttle, wind_u, wind_v, wind_w, dq_vel,
-    dq_rate]`` (the last two: extra process-noise variance of the velocities and rates this
-    step), the surfaces the hypothesis does not carry at ``other_a`` / ``other_e``, then the
-    update with ``z``. Updates x, P in place; writes the residual into ``res``, S into ``S``
-    and (maha, log|S|, repairs) into ``loglik_out``. Returns False on a non-finite
-    covariance."""
+    dq_p, dq_q, dq_r]`` (the last four: extra process-noise variance of the velocities and of
+    each rate this step), the surfaces the hypothesis does not carry at ``other_a`` /
+    ``other_e``, then the update with ``z``. Updates x, P in place; writes the residual
+    into ``res``, S into ``S`` and (maha, log|S|, repairs) into ``loglik_out``. Returns
+    False on a non-finite covariance."""
     repairs = 0
     rc = _robust_chol(P, n, L, work)
     if rc < 0:
@@ -245,7 +245,7 @@ def ukf_step(x, P, n, kind, cmd, other_a, other_e, z, prm, dt, Q, R, wm0, wc0, w
                 acc += wi * (prop[s, i] - x[i]) * (prop[s, j] - x[j])
             acc += 0.5 * (Q[i, j] + Q[j, i])
             if i == j and i < 6:  # adaptive process noise: extra variance this step
-                acc += cmd[7] if i < 3 else cmd[8]
+                acc += cmd[7] if i < 3 else cmd[5 + i]
             P[i, j] = acc
             P[j, i] = acc
     return _update(x, P, n, z, R, L, work, xdot, res, S, sig, repairs, loglik_out)
@@ -278,7 +278,7 @@ def jacobian(x, n, kind, cmd, other_a, other_e, prm, dt, xdot, out, F, xp, xm, f
 
 @numba.njit(cache=True)
 def ekf_predict(x, P, n, F, fx, Q, cmd, T):
-    """``x = f(x)``, ``P = F P F' + Q`` (plus the adaptive extra variance in ``cmd[7:9]``),
+    """``x = f(x)``, ``P = F P F' + Q`` (plus the adaptive extra variance in ``cmd[7:11]``),
     symmetric; ``T`` scratch (n, n)."""
     for i in range(n):
         for j in range(n):
@@ -294,7 +294,7 @@ def ekf_predict(x, P, n, F, fx, Q, cmd, T):
                 acc += T[i, k] * F[j, k]
             acc += 0.5 * (Q[i, j] + Q[j, i])
             if i == j and i < 6:
-                acc += cmd[7] if i < 3 else cmd[8]
+                acc += cmd[7] if i < 3 else cmd[5 + i]
             P[i, j] = acc
             P[j, i] = acc
 
@@ -396,13 +396,35 @@ def chain_start(floor, p, hist, filt0, dec0):
 
 
 @numba.njit(cache=True)
+def offset_gate(kinds, x, cmd_row, min_offset, per_mps, gate):
+    """``gate[f]`` 1 when fault filter ``f``'s surface estimate departs from the modelled
+    position (``cmd_row[0]`` aileron, ``cmd_row[1]`` elevator) by at least ``min_offset +
+    per_mps * cmd_row[11]`` rad (``cmd_row[11]`` the turbulence intensity the air data
+    show, m/s; kind 3: either surface), else 0; no fault (kind 0) always 1. Both 0: every
+    mode passes (the paper's decision)."""
+    limit = min_offset + per_mps * cmd_row[11]
+    for f in range(kinds.shape[0]):
+        kind = kinds[f]
+        if kind == 0 or limit <= 0.0:
+            gate[f] = 1.0
+        elif kind == 1:
+            gate[f] = 1.0 if abs(x[f, M] - cmd_row[0]) >= limit else 0.0
+        elif kind == 2:
+            gate[f] = 1.0 if abs(x[f, M] - cmd_row[1]) >= limit else 0.0
+        else:
+            gate[f] = 1.0 if (abs(x[f, M] - cmd_row[0]) >= limit
+                              or abs(x[f, M + 1] - cmd_row[1]) >= limit) else 0.0
+
+
+@numba.njit(cache=True)
 def chain_step(k, logp, p, floor, hist, filt_k, dec_k, run, ratio_threshold, confirm_p,
-               confirm_n):
+               confirm_n, gate):
     """One sample of the classifier chain over K modes (method.md sections 3-5): ``logp``
     (log prior + log likelihood per mode) normalised into ``p`` with the floor; the moving
     average over the ``hist`` window (fewer samples at the start) into ``filt_k``; Zhang
-    and Li's ratio decision into ``dec_k`` (ties go to the lowest index: no fault first);
-    the confirmation run ``run = [mode, length]``. Returns the declared mode."""
+    and Li's ratio decision into ``dec_k`` (ties go to the lowest index: no fault first),
+    a fault mode only where its ``gate`` (:func:`offset_gate`) is open; the confirmation
+    run ``run = [mode, length]``. Returns the declared mode."""
     nm = p.shape[0]
     window = hist.shape[0]
     mx = logp[0]
@@ -431,7 +453,7 @@ def chain_step(k, logp, p, floor, hist, filt_k, dec_k, run, ratio_threshold, con
         if f != j and filt_k[f] > second:
             second = filt_k[f]
     ratio = filt_k[j] / second if second > 0 else np.inf
-    if j != 0 and ratio >= ratio_threshold:
+    if j != 0 and ratio >= ratio_threshold and gate[j] > 0.0:
         for f in range(nm):
             dec_k[f] = filt_k[f]
     else:

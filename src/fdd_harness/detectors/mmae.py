@@ -36,6 +36,7 @@ from fdd_harness.detectors.kernels import (
     filter_scratch,
     keep_filter,
     kind_dim,
+    offset_gate,
     sigma_weights,
     ukf_step,
 )
@@ -75,6 +76,10 @@ class BankConfig:
     ratio_threshold: float = 14.0
     confirm_probability: float = 0.95
     confirm_samples: int = 10
+    # a fault mode is declared only while its filter's surface estimate departs from the
+    # modelled position by at least this much (deg; 0: the paper's decision, no gate)
+    declare_min_offset_deg: float = 0.0
+    declare_offset_per_mps: float = 0.0  # ... plus this (deg) per m/s of turbulence intensity
     # each fault filter takes the other's latest surface estimate (the paper); False:
     # the commanded position of the surface it does not monitor
     cross_feed_estimates: bool = True
@@ -88,6 +93,9 @@ class BankConfig:
     # 0: off. Needs the air data (as air_relative does).
     turbulence_q_velocity_per_mps: float = 0.0
     turbulence_q_rate_per_m: float = 0.0  # rad/s of q_rate std per m/s of intensity
+    # ... times these weights for the roll, pitch and yaw rate (the rotational turbulence
+    # moves roll most: docs/estimator.md)
+    turbulence_rate_axes: tuple[float, float, float] = (1.0, 1.0, 1.0)
     turbulence_window_s: float = 2.0
     turbulence_smooth_s: float = 0.5
     turbulence_floor_mps: float = 0.2
@@ -237,8 +245,8 @@ def filter_index(kinds, kind):
 @numba.njit(cache=True)
 def mmae_chunk(k0, k1, base, meas, cmd, prm, dt, kinds, use_ekf, x, P, p, hist, run, Q, R,
                wm0, wc0, wi, csq, use_alpha_term, floor, ratio_threshold, confirm_p,
-               confirm_n, cross_feed_estimates, states, raw, filt, dec, declared, repairs,
-               maha_out, fused):
+               confirm_n, min_offset, offset_per_mps, cross_feed_estimates, states, raw, filt,
+               dec, declared, repairs, maha_out, fused):
     """Steps ``k0 <= k < k1`` of the bank, resumable: the filter means ``x`` (K, 10) and
     covariances ``P`` (K, 10, 10), the probabilities ``p`` (K), the moving-average history
     ``hist`` (window, K) and the confirmation run ``run`` = [mode, length] carry the state
@@ -251,6 +259,7 @@ def mmae_chunk(k0, k1, base, meas, cmd, prm, dt, kinds, use_ekf, x, P, p, hist, 
     ie = filter_index(kinds, 2)
     sig, prop, L, work, xdot, res, S, ll = filter_scratch()
     logp = np.empty(nf)
+    gate = np.empty(nf)
     for k in range(k0, k1):
         i = k - base
         other_a = cmd[i, 0]
@@ -273,8 +282,9 @@ def mmae_chunk(k0, k1, base, meas, cmd, prm, dt, kinds, use_ekf, x, P, p, hist, 
                 return k
             keep_filter(f, i, n, x, ll, math.log(p[f]), use_alpha_term, states, logp,
                         maha_out, repairs)
+        offset_gate(kinds, x, cmd[i], min_offset, offset_per_mps, gate)
         declared[i] = chain_step(k, logp, p, floor, hist, filt[i], dec[i], run,
-                                 ratio_threshold, confirm_p, confirm_n)
+                                 ratio_threshold, confirm_p, confirm_n, gate)
         raw[i] = p
         fuse_row(filt, states, i, fused)
     return 0
@@ -354,7 +364,9 @@ class BankRunner:
         return (z, c, self.params, self.dt_s, self.kinds, cfg.filter == "ekf", self.x,
                 self.P, self.p, self.hist, self.run, self.Q, self.R, *self.weights,
                 cfg.use_alpha_term, cfg.probability_floor, cfg.ratio_threshold,
-                cfg.confirm_probability, cfg.confirm_samples, cfg.cross_feed_estimates,
+                cfg.confirm_probability, cfg.confirm_samples,
+                math.radians(cfg.declare_min_offset_deg),
+                math.radians(cfg.declare_offset_per_mps), cfg.cross_feed_estimates,
                 out["states"], out["raw"], out["filtered"], out["decided"], out["declared"],
                 out["repairs"], out["maha"], out["fused"])
 
@@ -390,7 +402,7 @@ class BankRunner:
 
 def prepare(record_meas: np.ndarray, record_cmd: np.ndarray, cfg: BankConfig,
             dt_s: float) -> tuple[np.ndarray, np.ndarray]:
-    """The measurements (n, >= 8: the states first) and the model inputs (n, 9) a detector
+    """The measurements (n, >= 8: the states first) and the model inputs (n, 11) a detector
     runs over."""
     _check(record_meas, record_cmd)
     z = np.ascontiguousarray(record_meas, dtype=np.float64)

@@ -18,7 +18,7 @@ import numpy as np
 
 from fdd_harness.detectors import make_runner
 from fdd_harness.detectors.base import DetectorResult, Record
-from fdd_harness.detectors.inputs import InputsState, inputs_chunk
+from fdd_harness.detectors.inputs import N_INPUTS, InputsState, inputs_chunk
 from fdd_harness.detectors.mmae import BankConfig
 from fdd_harness.model import N_STATES
 
@@ -54,7 +54,7 @@ class OnlineDetector:
         self.k = 0
         self.failed_at = 0
         self._out = self.runner.alloc(1)
-        self._c = np.zeros((1, 9))
+        self._c = np.zeros((1, N_INPUTS))
         self._meas = np.zeros((1, meas_columns))
         self._cmd = np.zeros((1, 4))
         # bound once: each step changes only the sample index

@@ -1,0 +1,93 @@
+"""Try estimator settings on a sweep in real air and print, per setting, one line per
+condition (every distinct value of the sweep's varied environment and schedule), scored by
+the scoring contract: faults, detection, misisolation, delay p50 / p95 per surface, false
+alarms per flown hour, fault-free runs with a false alarm.
+
+Usage: .venv/bin/python scripts/tune_environment.py SWEEP.yaml [KEY=V1,V2 ...]
+where KEY is a field of the scenario's ``fdd:`` block (turbulence_q_rate_per_m, ...; a
+list value is written in YAML: ``turbulence_rate_axes=[1,0.2,0.2]``; separate values with
+``;`` when a value holds commas). Used to choose the robust preset's real-air settings on
+the held-out ``scenarios/sweeps/environment_holdout.yaml`` (docs/estimator.md); run it on
+sweeps other than the ones you report on.
+"""
+
+from __future__ import annotations
+
+import itertools
+import sys
+import tempfile
+from pathlib import Path
+
+import yaml
+
+from fdd_harness.scoring import score_sweep
+from fdd_harness.sweep import run_sweep
+from fdd_harness.sweep_stats import read_runs, scored_runs
+
+#: the varied keys that name a condition (not the fault draw, not the estimator)
+CONDITION_PREFIXES = ("environment", "autopilot.schedule", "initial.airspeed_mps")
+
+
+def _values(text: str) -> list:
+    sep = ";" if ";" in text else ","
+    if text.startswith("[") and ";" not in text:
+        return [yaml.safe_load(text)]
+    return [yaml.safe_load(v) for v in text.split(sep)]
+
+
+def _label(row: dict, keys: list[str]) -> str:
+    return " / ".join(f"{row.get(k)}" for k in keys)
+
+
+def _fmt(st: dict | None, surf: str) -> str:
+    s = (st or {}).get(surf)
+    if not s:
+        return f"{surf} -"
+    d = s["delay_s"]
+    delay = "-" if not d else f"{d['p50']:.2f}/{d['p95']:.2f}"
+    return (f"{surf} {s['detected']}/{s['faults']} miso {s['misisolated']} "
+            f"delay {delay}")
+
+
+def report(runs: list[dict], keys: list[str], head: str) -> None:
+    groups: dict[str, list] = {"ALL": runs}
+    for k in keys:
+        for r in runs:
+            groups.setdefault(f"{k}={r.get(k)}", []).append(r)
+    print(head, flush=True)
+    for name, rs in groups.items():
+        s = score_sweep(rs)
+        fah = s["false_alarms_per_hour"]
+        print(f"  {name[:70]:70s} FA/h {'-' if fah is None else f'{fah:6.1f}'} "
+              f"free {s['fault_free_runs_with_false_alarm']}/{s['fault_free_runs']} | "
+              f"{_fmt(s['surfaces'], 'aileron')} | {_fmt(s['surfaces'], 'elevator')} | "
+              f"failed {s['failed']}", flush=True)
+
+
+def main(argv: list[str]) -> int:
+    if not argv:
+        print(__doc__)
+        return 2
+    sweep = Path(argv[0]).resolve()
+    grid = {}
+    for item in argv[1:]:
+        key, _, vals = item.partition("=")
+        grid[key] = _values(vals)
+    spec = yaml.safe_load(sweep.read_text())
+    keys = [k for k in spec.get("vary", {}) if k.startswith(CONDITION_PREFIXES)]
+    for combo in itertools.product(*grid.values()):
+        with tempfile.TemporaryDirectory() as tmp:
+            s = dict(spec, base=str((sweep.parent / spec["base"]).resolve()))
+            s["vary"] = dict(spec.get("vary", {}))
+            for key, v in zip(grid, combo, strict=True):
+                s["vary"][f"fdd.{key}"] = {"choice": [v]}
+            f = Path(tmp) / "sweep.yaml"
+            f.write_text(yaml.safe_dump(s))
+            run_sweep(f, Path(tmp) / "out")
+            runs = scored_runs(read_runs(Path(tmp) / "out" / "runs.csv"))
+        report(runs, keys, str(dict(zip(grid, combo, strict=True))))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main(sys.argv[1:]))

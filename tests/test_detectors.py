@@ -334,6 +334,45 @@ def test_every_detector_finds_a_3_deg_aileron_lock_on_own_model_data(method, mod
     assert res.wall_s > 0 and res.steps_per_s > 0
 
 
+def test_offset_gate_opens_beyond_the_offset_and_widens_with_the_turbulence():
+    kinds = np.array([0, 1, 2, 3])
+    x = np.zeros((4, kernels.NMAX))
+    x[1, M] = math.radians(2.0)  # aileron filter: 2 deg from the modelled 0
+    x[2, M] = math.radians(0.5)  # elevator filter: 0.5 deg
+    x[3, M:M + 2] = math.radians(0.5), math.radians(-3.0)
+    row = np.zeros(12)
+    gate = np.empty(4)
+    kernels.offset_gate(kinds, x, row, math.radians(1.0), math.radians(4.0), gate)
+    assert list(gate) == [1.0, 1.0, 0.0, 1.0]
+    row[11] = 0.5  # 0.5 m/s of turbulence: the limit is 1 + 4 x 0.5 = 3 deg
+    kernels.offset_gate(kinds, x, row, math.radians(1.0), math.radians(4.0), gate)
+    assert list(gate) == [1.0, 0.0, 0.0, 1.0]
+    kernels.offset_gate(kinds, x, row, 0.0, 0.0, gate)  # no gate: the paper's decision
+    assert list(gate) == [1.0, 1.0, 1.0, 1.0]
+
+
+@pytest.mark.parametrize("method", ["mmae_ukf", "mmae_ekf", "imm"])
+def test_the_offset_gate_holds_a_declaration_back_until_the_offset_reaches_it(method):
+    """A 3 deg aileron offset, gated at the robust preset's 1 deg and at 8 deg: the same
+    filters and probabilities; with 8 deg the aileron is declared only where its estimate
+    is 8 deg or more from the modelled position, so later (the offset starts at 7 deg and
+    grows as the command moves away from the stuck surface)."""
+    meas, cmd = own_model_flight(1500, aileron_offset_rad=math.radians(3.0), start=500)
+    cfg = robust()
+    assert cfg.declare_min_offset_deg == 1.0
+    one = run_detector(method, record(meas, cmd), cfg, PARAMS)
+    five = run_detector(method, record(meas, cmd), replace(cfg, declare_min_offset_deg=8.0),
+                        PARAMS)
+    np.testing.assert_array_equal(one.probabilities["filtered"],
+                                  five.probabilities["filtered"])
+    offset = np.abs(five.surfaces["aileron"] - model_inputs(meas, cmd, cfg, DT)[:, 0])
+    declared = five.declared_modes == "aileron"
+    assert declared.any() and (one.declared_modes[600:] == "aileron").mean() > 0.9
+    assert np.all(offset[declared] >= math.radians(8.0))
+    assert declared.argmax() > (one.declared_modes == "aileron").argmax()
+    assert (offset[one.declared_modes == "aileron"] < math.radians(8.0)).any()
+
+
 def test_chunks_do_not_change_any_detector():
     meas, cmd = own_model_flight(700, aileron_offset_rad=math.radians(3.0), start=300)
     rec, cfg = record(meas, cmd), robust(modes=FOUR)

@@ -342,13 +342,19 @@ def test_offset_gate_opens_beyond_the_offset_and_widens_with_the_turbulence():
     x[3, M:M + 2] = math.radians(0.5), math.radians(-3.0)
     row = np.zeros(12)
     gate = np.empty(4)
-    kernels.offset_gate(kinds, x, row, math.radians(1.0), math.radians(4.0), gate)
+    kernels.offset_gate(kinds, x, row, math.radians(1.0), np.radians([4.0, 4.0]), gate)
     assert list(gate) == [1.0, 1.0, 0.0, 1.0]
     row[11] = 0.5  # 0.5 m/s of turbulence: the limit is 1 + 4 x 0.5 = 3 deg
-    kernels.offset_gate(kinds, x, row, math.radians(1.0), math.radians(4.0), gate)
+    kernels.offset_gate(kinds, x, row, math.radians(1.0), np.radians([4.0, 4.0]), gate)
     assert list(gate) == [1.0, 0.0, 0.0, 1.0]
-    kernels.offset_gate(kinds, x, row, 0.0, 0.0, gate)  # no gate: the paper's decision
+    kernels.offset_gate(kinds, x, row, 0.0, np.zeros(2), gate)  # no gate: the paper's
     assert list(gate) == [1.0, 1.0, 1.0, 1.0]
+    # each surface its own widening: 2 deg of elevator passes 1 + 1 x 0.5, not 1 + 4 x 0.5
+    x[2, M] = math.radians(2.0)
+    kernels.offset_gate(kinds, x, row, math.radians(1.0), np.radians([4.0, 1.0]), gate)
+    assert list(gate) == [1.0, 0.0, 1.0, 1.0]
+    kernels.offset_gate(kinds, x, row, math.radians(1.0), np.radians([4.0, 4.0]), gate)
+    assert list(gate) == [1.0, 0.0, 0.0, 1.0]
 
 
 @pytest.mark.parametrize("method", ["mmae_ukf", "mmae_ekf", "imm"])

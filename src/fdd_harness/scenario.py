@@ -258,14 +258,14 @@ _BANK = BankConfig()
 PRESETS: dict[str, dict[str, Any]] = {
     "paper": {"use_alpha_term": False, "cross_feed": "estimate", "air_relative": False,
               "turbulence_q_velocity_per_mps": 0.0, "turbulence_q_rate_per_m": 0.0,
-              "declare_min_offset_deg": 0.0, "declare_offset_per_mps": 0.0,
+              "declare_min_offset_deg": 0.0, "declare_offset_per_mps": [0.0, 0.0],
               "actuator_tau_s": 0.0},
     # chosen on the held-out tuning sweeps (environment_holdout, tuning_holdout): README
     "robust": {"use_alpha_term": True, "cross_feed": "command", "air_relative": True,
                "air_smooth_s": 0.1, "turbulence_q_velocity_per_mps": 0.15,
                "turbulence_q_rate_per_m": 0.3, "turbulence_rate_axes": [1.0, 0.12, 0.14],
                "turbulence_floor_mps": 0.05, "declare_min_offset_deg": 1.0,
-               "declare_offset_per_mps": 4.0, "actuator_tau_s": 0.02},
+               "declare_offset_per_mps": [4.0, 4.0], "actuator_tau_s": 0.02},
 }
 DEFAULT_PRESET = "robust"
 
@@ -308,8 +308,10 @@ class FddCfg(_Strict):
     #: a fault mode is declared only while its surface estimate is this far (deg) from the
     #: modelled position (0: the paper's decision)
     declare_min_offset_deg: float = Field(_BANK.declare_min_offset_deg, ge=0, le=30)
-    #: ... plus this (deg) per m/s of the turbulence intensity the air data show
-    declare_offset_per_mps: float = Field(_BANK.declare_offset_per_mps, ge=0, le=30)
+    #: ... plus these (deg; aileron, elevator) per m/s of the turbulence intensity the air
+    #: data show
+    declare_offset_per_mps: list[Annotated[float, Field(ge=0, le=30)]] = Field(
+        list(_BANK.declare_offset_per_mps), min_length=2, max_length=2)
     probability_floor: float = Field(_BANK.probability_floor, ge=0, lt=1 / 3)
     use_alpha_term: bool
     cross_feed: Literal["estimate", "command"]

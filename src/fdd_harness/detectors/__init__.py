@@ -54,7 +54,7 @@ def config_from(fdd, noise) -> BankConfig:
                      confirm_probability=fdd.confirm_probability,
                      confirm_samples=fdd.confirm_samples,
                      declare_min_offset_deg=fdd.declare_min_offset_deg,
-                     declare_offset_per_mps=fdd.declare_offset_per_mps,
+                     declare_offset_per_mps=tuple(fdd.declare_offset_per_mps),
                      cross_feed_estimates=fdd.cross_feed == "estimate",
                      air_relative=fdd.air_relative, air_smooth_s=fdd.air_smooth_s,
                      turbulence_q_velocity_per_mps=fdd.turbulence_q_velocity_per_mps,

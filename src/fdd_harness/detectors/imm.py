@@ -185,10 +185,8 @@ class ImmRunner(BankRunner):
         return (z, c, self.params, self.dt_s, self.kinds, self.T, self.x, self.P, self.p,
                 self.hist, self.run, self.Q, self.R, *self.weights, cfg.use_alpha_term,
                 cfg.probability_floor, cfg.ratio_threshold, cfg.confirm_probability,
-                cfg.confirm_samples, math.radians(cfg.declare_min_offset_deg),
-                math.radians(cfg.declare_offset_per_mps),
-                cfg.cross_feed_estimates, out["states"], out["raw"],
-                out["filtered"], out["decided"], out["declared"], out["repairs"],
+                cfg.confirm_samples, *self.gate, cfg.cross_feed_estimates, out["states"],
+                out["raw"], out["filtered"], out["decided"], out["declared"], out["repairs"],
                 out["maha"], out["fused"])
 
 

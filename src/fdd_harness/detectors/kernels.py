@@ -399,21 +399,26 @@ def chain_start(floor, p, hist, filt0, dec0):
 def offset_gate(kinds, x, cmd_row, min_offset, per_mps, gate):
     """``gate[f]`` 1 when fault filter ``f``'s surface estimate departs from the modelled
     position (``cmd_row[0]`` aileron, ``cmd_row[1]`` elevator) by at least ``min_offset +
-    per_mps * cmd_row[11]`` rad (``cmd_row[11]`` the turbulence intensity the air data
-    show, m/s; kind 3: either surface), else 0; no fault (kind 0) always 1. Both 0: every
-    mode passes (the paper's decision)."""
-    limit = min_offset + per_mps * cmd_row[11]
+    per_mps[s] * cmd_row[11]`` rad (``per_mps`` = [aileron, elevator]; ``cmd_row[11]`` the
+    turbulence intensity the air data show, m/s; kind 3: either surface), else 0; no fault
+    (kind 0) always 1. All 0: every mode passes (the paper's decision)."""
+    lim_a = min_offset + per_mps[0] * cmd_row[11]
+    lim_e = min_offset + per_mps[1] * cmd_row[11]
     for f in range(kinds.shape[0]):
         kind = kinds[f]
-        if kind == 0 or limit <= 0.0:
+        if kind == 0:
             gate[f] = 1.0
-        elif kind == 1:
-            gate[f] = 1.0 if abs(x[f, M] - cmd_row[0]) >= limit else 0.0
-        elif kind == 2:
-            gate[f] = 1.0 if abs(x[f, M] - cmd_row[1]) >= limit else 0.0
+            continue
+        off_a = abs(x[f, M] - cmd_row[0]) if kind in (1, 3) else 0.0
+        if kind == 2:
+            off_e = abs(x[f, M] - cmd_row[1])
+        elif kind == 3:
+            off_e = abs(x[f, M + 1] - cmd_row[1])
         else:
-            gate[f] = 1.0 if (abs(x[f, M] - cmd_row[0]) >= limit
-                              or abs(x[f, M + 1] - cmd_row[1]) >= limit) else 0.0
+            off_e = 0.0
+        ok_a = kind in (1, 3) and (lim_a <= 0.0 or off_a >= lim_a)
+        ok_e = kind in (2, 3) and (lim_e <= 0.0 or off_e >= lim_e)
+        gate[f] = 1.0 if (ok_a or ok_e) else 0.0
 
 
 @numba.njit(cache=True)

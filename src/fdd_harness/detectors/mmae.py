@@ -79,7 +79,8 @@ class BankConfig:
     # a fault mode is declared only while its filter's surface estimate departs from the
     # modelled position by at least this much (deg; 0: the paper's decision, no gate)
     declare_min_offset_deg: float = 0.0
-    declare_offset_per_mps: float = 0.0  # ... plus this (deg) per m/s of turbulence intensity
+    # ... plus these (deg, aileron and elevator) per m/s of turbulence intensity
+    declare_offset_per_mps: tuple[float, float] = (0.0, 0.0)
     # each fault filter takes the other's latest surface estimate (the paper); False:
     # the commanded position of the surface it does not monitor
     cross_feed_estimates: bool = True
@@ -334,6 +335,9 @@ class BankRunner:
         self.run = np.zeros(2, dtype=np.int64)
         self.weights = sigma_weights(self.dims, cfg.sigma_alpha, cfg.sigma_beta,
                                      cfg.sigma_kappa)
+        # the declaration gate (rad): the smallest offset, its widening per m/s of turbulence
+        self.gate = (math.radians(cfg.declare_min_offset_deg),
+                     np.radians(np.asarray(cfg.declare_offset_per_mps, dtype=np.float64)))
 
     def alloc(self, n: int) -> dict[str, np.ndarray]:
         nf = len(self.cfg.modes)
@@ -365,8 +369,7 @@ class BankRunner:
                 self.P, self.p, self.hist, self.run, self.Q, self.R, *self.weights,
                 cfg.use_alpha_term, cfg.probability_floor, cfg.ratio_threshold,
                 cfg.confirm_probability, cfg.confirm_samples,
-                math.radians(cfg.declare_min_offset_deg),
-                math.radians(cfg.declare_offset_per_mps), cfg.cross_feed_estimates,
+                *self.gate, cfg.cross_feed_estimates,
                 out["states"], out["raw"], out["filtered"], out["decided"], out["declared"],
                 out["repairs"], out["maha"], out["fused"])
 

@@ -1,14 +1,14 @@
-"""Try estimator settings on a sweep in real air and print, per setting, one line per
-condition (every distinct value of the sweep's varied environment and schedule), scored by
-the scoring contract: faults, detection, misisolation, delay p50 / p95 per surface, false
-alarms per flown hour, fault-free runs with a false alarm.
+"""Try estimator settings on a sweep in real air and print, per setting, the whole sweep and
+one line per value of each varied condition key (environment, schedule, airspeed; not their
+combinations), scored by the scoring contract: faults, detection, misisolation, delay p50 /
+p95 per surface, false alarms per flown hour, fault-free runs with a false alarm.
 
 Usage: .venv/bin/python scripts/tune_environment.py SWEEP.yaml [KEY=V1,V2 ...]
 where KEY is a field of the scenario's ``fdd:`` block (turbulence_q_rate_per_m, ...; a
 list value is written in YAML: ``turbulence_rate_axes=[1,0.2,0.2]``; separate values with
 ``;`` when a value holds commas). Used to choose the robust preset's real-air settings on
-the held-out ``scenarios/sweeps/environment_holdout.yaml`` (docs/estimator.md); run it on
-sweeps other than the ones you report on.
+the held-out ``scenarios/sweeps/environment_holdout.yaml`` and ``environment_holdout_b.yaml``
+(docs/estimator.md); run it on sweeps other than the ones you report on.
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ from pathlib import Path
 
 import yaml
 
+from fdd_harness.scenario import ScenarioError
 from fdd_harness.scoring import score_sweep
 from fdd_harness.sweep import run_sweep
 from fdd_harness.sweep_stats import read_runs, scored_runs
@@ -33,10 +34,6 @@ def _values(text: str) -> list:
     if text.startswith("[") and ";" not in text:
         return [yaml.safe_load(text)]
     return [yaml.safe_load(v) for v in text.split(sep)]
-
-
-def _label(row: dict, keys: list[str]) -> str:
-    return " / ".join(f"{row.get(k)}" for k in keys)
 
 
 def _fmt(st: dict | None, surf: str) -> str:
@@ -69,9 +66,15 @@ def main(argv: list[str]) -> int:
         print(__doc__)
         return 2
     sweep = Path(argv[0]).resolve()
+    if not sweep.is_file():
+        print(f"{argv[0]}: no such sweep file", file=sys.stderr)
+        return 2
     grid = {}
     for item in argv[1:]:
-        key, _, vals = item.partition("=")
+        key, eq, vals = item.partition("=")
+        if not eq or not key or not vals:
+            print(f"{item!r}: expected KEY=V1,V2 (a field of fdd:)", file=sys.stderr)
+            return 2
         grid[key] = _values(vals)
     spec = yaml.safe_load(sweep.read_text())
     keys = [k for k in spec.get("vary", {}) if k.startswith(CONDITION_PREFIXES)]
@@ -83,7 +86,11 @@ def main(argv: list[str]) -> int:
                 s["vary"][f"fdd.{key}"] = {"choice": [v]}
             f = Path(tmp) / "sweep.yaml"
             f.write_text(yaml.safe_dump(s))
-            run_sweep(f, Path(tmp) / "out")
+            try:
+                run_sweep(f, Path(tmp) / "out")
+            except ScenarioError as exc:  # a bad setting: named as the sweep names it
+                print(str(exc).replace(str(f), str(sweep)), file=sys.stderr)
+                return 2
             runs = scored_runs(read_runs(Path(tmp) / "out" / "runs.csv"))
         report(runs, keys, str(dict(zip(grid, combo, strict=True))))
     return 0

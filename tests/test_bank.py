@@ -75,6 +75,41 @@ def test_compiled_bank_equals_the_reference_path(plant):
                 np.testing.assert_array_equal(getattr(part, name), getattr(fast, name))
 
 
+def test_compiled_bank_equals_the_reference_path_in_turbulence_with_the_gate(plant):
+    """The robust preset's per-axis rate noise and the declaration gate widening with the
+    turbulence, in moderate turbulence: the compiled and the numpy path agree; the gate is
+    shut on some samples the ratio test accepts (so it is exercised)."""
+    from fdd_harness import classifier as clf
+    from fdd_harness.air import SEVERITY, Air, Turbulence
+    from fdd_harness.detectors.inputs import model_inputs
+    from fdd_harness.detectors.mmae import gate_open
+
+    rec = fly(plant, airspeed_mps=30.0, altitude_m=300.0, duration_s=8.0, targets=None,
+              gains=None, faults=[Fault("aileron", "floating", 2.0, 6.0,
+                                        amplitude_rad=math.radians(7.0))],
+              noise=NoiseStd(0.02, 0.02, 0.02), seed_sequence=np.random.SeedSequence(2),
+              air=Air(turbulence=Turbulence("moderate", SEVERITY["moderate"][0])))
+    cfg = BankConfig(use_alpha_term=True, cross_feed_estimates=False, air_relative=True,
+                     air_smooth_s=0.1, turbulence_q_velocity_per_mps=0.15,
+                     turbulence_q_rate_per_m=0.3, turbulence_rate_axes=(1.0, 0.12, 0.14),
+                     turbulence_floor_mps=0.05, declare_min_offset_deg=1.0,
+                     declare_offset_per_mps=(4.0, 4.0), actuator_tau_s=0.02)
+    fast = run_bank(rec.meas, rec.cmd, PARAMS, DT, cfg)
+    ref = run_reference(rec.meas, rec.cmd, PARAMS, DT, cfg)
+    assert fast.failed_at == ref.failed_at == 0
+    np.testing.assert_allclose(fast.states, ref.states, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(fast.filtered, ref.filtered, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(fast.decided, ref.decided, rtol=0, atol=1e-9)
+    np.testing.assert_array_equal(fast.declared, ref.declared)
+    assert fast.declared.max() > 0
+    ins = model_inputs(rec.meas, rec.cmd, cfg, DT)
+    shut = ~gate_open(fast.states, [0, 1, 2], ins, cfg)
+    ungated = clf.decide(fast.filtered, cfg.ratio_threshold)
+    assert (shut & (ungated > 0) & (np.arange(3) > 0)).any()
+    turb = ins[:, 11] > 0  # the turbulence is seen, and the roll rate gets the most noise
+    assert ins[:, 11].max() > 0.2 and np.all(ins[turb, 8] > ins[turb, 9])
+
+
 def test_own_model_aileron_stuck_3_deg_off_is_declared_aileron():
     meas, cmd = own_model_flight(1500, aileron_offset_rad=math.radians(3.0), start=500)
     res = run_bank(meas, cmd, PARAMS, DT, BankConfig())

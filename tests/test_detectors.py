@@ -26,10 +26,12 @@ FOUR = ("none", "aileron", "elevator", "aileron+elevator")
 
 
 def robust(**kw) -> BankConfig:
-    """The robust preset's settings (what scenarios get by default), with changes."""
+    """The robust preset's settings (what scenarios get by default) less what needs the air
+    data (own-model records have none), with changes."""
     cfg = config_from(FddCfg.model_validate({"preset": "robust", "air_relative": False,
                                              "turbulence_q_velocity_per_mps": 0.0,
-                                             "turbulence_q_rate_per_m": 0.0}),
+                                             "turbulence_q_rate_per_m": 0.0,
+                                             "declare_offset_per_mps": 0.0}),
                       NoiseStd(0.02, 0.02, 0.02))
     return replace(cfg, **kw)
 
@@ -357,6 +359,31 @@ def test_offset_gate_opens_beyond_the_offset_and_widens_with_the_turbulence():
     assert list(gate) == [1.0, 0.0, 0.0, 1.0]
 
 
+def test_the_gate_holds_back_a_declaration_and_ends_a_standing_one():
+    """The chain with the evidence all for the aileron: gate shut, nothing is declared; gate
+    open, declared after the moving average and the confirmation; gate shut again (the
+    surface back at its command, as after a fault clears), the declaration ends at once
+    though the probabilities still favour the aileron (a float passing through its command
+    drops it too: the price, docs/estimator.md)."""
+    def chain(gates):
+        p, hist = np.empty(3), np.zeros((20, 3))
+        run = np.zeros(2, dtype=np.int64)
+        kernels.chain_start(0.001, p, hist, np.zeros(3), np.zeros(3))
+        out = []
+        for k, g in enumerate(gates, start=1):
+            logp = np.log(np.array([1e-6, 1.0, 1e-6])) + np.log(p)
+            out.append(kernels.chain_step(k, logp, p, 0.001, hist, np.zeros(3), np.zeros(3),
+                                          run, 14.0, 0.95, 10, np.array([1.0, g, 1.0])))
+        return np.array(out)
+
+    assert (chain([0.0] * 60) == 0).all()
+    declared = chain([1.0] * 40 + [0.0] * 20 + [1.0] * 30)
+    assert (declared[:25] == 0).all() and (declared[35:40] == 1).all()
+    assert (declared[40:60] == 0).all()
+    # open again: a new declaration, confirmed anew (10 samples)
+    assert (declared[60:69] == 0).all() and (declared[69:] == 1).all()
+
+
 @pytest.mark.parametrize("method", ["mmae_ukf", "mmae_ekf", "imm"])
 def test_the_offset_gate_holds_a_declaration_back_until_the_offset_reaches_it(method):
     """A 3 deg aileron offset, gated at the robust preset's 1 deg and at 8 deg: the same
@@ -413,6 +440,17 @@ BASE = {"name": "x", "duration_s": 20}
     ({"name": "sensors"}, [], "is a section of the scenario"),
     ({}, [{"name": "a", "fdd": {"method": "imm", "surface_k_sigma": 3}}],
      "compare.0.fdd"),
+    ({"turbulence_rate_axes": [1, 0.1]}, [], "fdd.turbulence_rate_axes: [1, 0.1]"),
+    ({"turbulence_rate_axes": [1, -0.1, 0]}, [], "fdd.turbulence_rate_axes.1: -0.1"),
+    ({"declare_min_offset_deg": -1}, [], "fdd.declare_min_offset_deg: -1"),
+    ({"declare_offset_per_mps": [4, -2]}, [], "fdd.declare_offset_per_mps.1: -2"),
+    ({"declare_offset_per_mps": [4, 4, 4]}, [], "fdd.declare_offset_per_mps"),
+    ({"declare_offset_per_mps": "wide"}, [], "fdd.declare_offset_per_mps: 'wide'"),
+    ({"declare_offset_per_mps": 31}, [], "fdd.declare_offset_per_mps: 31: expected 0 to 30"),
+    ({"method": "residual_chi2", "declare_min_offset_deg": 3}, [],
+     "declare_min_offset_deg = 3 applies to method mmae_ukf, mmae_ekf, imm, not residual_chi2"),
+    ({}, [{"name": "s", "fdd": {"method": "surface_estimate", "declare_offset_per_mps": 2}}],
+     "compare.0.fdd"),
 ])
 def test_bad_detector_settings_are_refused(fdd, compare, piece):
     from fdd_harness.scenario import ScenarioError
@@ -431,3 +469,17 @@ def test_effective_config_fills_each_detectors_method_settings():
     assert eff["compare"][0]["fdd"]["switch_probability"] == BankConfig().switch_probability
     assert eff["compare"][1]["fdd"]["chi2_window_samples"] == BankConfig().chi2_window_samples
     assert eff["compare"][1]["fdd"]["assumed_noise_std"] is not None
+
+
+def test_gate_and_axis_settings_reach_the_detector_config():
+    """One number widens both surfaces' gates; the presets' gate and axes reach BankConfig
+    (the paper: no gate)."""
+    robust_cfg = config_from(FddCfg.model_validate({}), NoiseStd(0.02, 0.02, 0.02))
+    assert robust_cfg.declare_min_offset_deg == 1.0
+    assert robust_cfg.declare_offset_per_mps == (4.0, 4.0)
+    assert robust_cfg.turbulence_rate_axes == (1.0, 0.12, 0.14)
+    one = config_from(FddCfg.model_validate({"declare_offset_per_mps": 3}),
+                      NoiseStd(0.02, 0.02, 0.02))
+    assert one.declare_offset_per_mps == (3.0, 3.0)
+    paper = config_from(FddCfg.model_validate({"preset": "paper"}), NoiseStd(0.02, 0.02, 0.02))
+    assert paper.declare_min_offset_deg == 0.0 and paper.declare_offset_per_mps == (0.0, 0.0)

@@ -64,8 +64,10 @@ def moving_average(raw: np.ndarray, window: int) -> np.ndarray:
     return (c[k] - c[lo]) / (k - lo)[:, None]
 
 
-def decide(filtered: np.ndarray, ratio_threshold: float) -> np.ndarray:
-    """Zhang and Li (1998): accept fault j when ``P_j / max_{i != j} P_i >= PT``.
+def decide(filtered: np.ndarray, ratio_threshold: float,
+           gate: np.ndarray | None = None) -> np.ndarray:
+    """Zhang and Li (1998): accept fault j when ``P_j / max_{i != j} P_i >= PT`` (and, with
+    ``gate`` (n, K) given, where mode j's gate is open: docs/estimator.md).
 
     Returns the decided probabilities: the filtered ones where a fault hypothesis is
     accepted, else all mass on no fault. Ties for the largest go to the lowest index.
@@ -78,6 +80,8 @@ def decide(filtered: np.ndarray, ratio_threshold: float) -> np.ndarray:
     with np.errstate(divide="ignore"):
         ratio = np.where(second > 0, top / np.where(second > 0, second, 1.0), np.inf)
     accept = (j != 0) & (ratio >= ratio_threshold)
+    if gate is not None:
+        accept &= gate[np.arange(len(filtered)), j]
     out = np.zeros_like(filtered)
     out[:, 0] = 1.0
     out[accept] = filtered[accept]

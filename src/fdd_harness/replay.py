@@ -262,9 +262,7 @@ def replay(log_path: str | Path, scn=None, *,
     rec = Record(t_rel, rec.meas, rec.cmd, scn.dt_s)
     dets = detector_configs(scn)
     if not log.has_air_data:
-        users = [name for name, _, cfg in dets
-                 if cfg.air_relative or cfg.turbulence_q_velocity_per_mps > 0
-                 or cfg.turbulence_q_rate_per_m > 0]
+        users = [name for name, _, cfg in dets if cfg.uses_air_data]
         if users:
             raise LogError([f"{log_path}: missing column(s) {', '.join(AIR_COLUMNS)}: "
                             f"detector(s) {', '.join(users)} use the air data (the robust "

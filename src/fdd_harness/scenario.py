@@ -268,6 +268,9 @@ PRESETS: dict[str, dict[str, Any]] = {
                "declare_offset_per_mps": [4.0, 4.0], "actuator_tau_s": 0.02},
 }
 DEFAULT_PRESET = "robust"
+#: the declaration gate's fields, and the methods that read them (the probabilistic ones)
+GATE_FIELDS = ("declare_min_offset_deg", "declare_offset_per_mps")
+GATED_METHODS = ("mmae_ukf", "mmae_ekf", "imm")
 
 
 class AssumedNoiseCfg(_Strict):
@@ -344,10 +347,25 @@ class FddCfg(_Strict):
     def _apply_preset(cls, data: Any) -> Any:
         if not isinstance(data, dict):
             return data
+        method = data.get("method", "mmae_ukf")
+        for key in GATE_FIELDS:
+            if key in data and method not in GATED_METHODS:
+                raise ValueError(f"{key} = {data[key]!r} applies to method "
+                                 f"{', '.join(GATED_METHODS)}, not {method} (docs/detectors.md)")
         preset = data.get("preset", DEFAULT_PRESET)
         if not isinstance(preset, str) or preset not in PRESETS:
             return data  # the field validator names the bad preset
         return {**PRESETS[preset], **data}
+
+    @field_validator("declare_offset_per_mps", mode="before")
+    @classmethod
+    def _one_for_both(cls, v: Any) -> Any:
+        """One number is the widening of both surfaces' gates."""
+        if isinstance(v, (int, float)) and not isinstance(v, bool):
+            if not 0 <= v <= 30:
+                raise ValueError("expected 0 to 30 deg per m/s, or [aileron, elevator]")
+            return [float(v), float(v)]
+        return v
 
     @field_validator("modes")
     @classmethod

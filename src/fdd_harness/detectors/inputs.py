@@ -161,10 +161,11 @@ class InputsState:
         self.use_lag = cfg.actuator_tau_s > 0
         self.lag_gain = 1.0 - math.exp(-dt_s / cfg.actuator_tau_s) if self.use_lag else 0.0
         self.lag_step = cfg.actuator_rate_limit_rad_s * dt_s
-        self.adaptive = cfg.turbulence_q_velocity_per_mps > 0 or cfg.turbulence_q_rate_per_m > 0
+        self.adaptive = cfg.judges_turbulence
         self.use_air = bool(cfg.air_relative)
         if (self.use_air or self.adaptive) and n_meas_cols <= _BE:
-            raise ValueError("air_relative and adaptive process noise need the measured "
+            raise ValueError("air_relative, adaptive process noise and the gate's widening "
+                             "need the measured "
                              f"airspeed, alpha and beta (meas columns {_VA}-{_BE}); got "
                              f"{n_meas_cols} columns")
         a = max(1, int(round(cfg.air_smooth_s / dt_s)))
@@ -182,6 +183,9 @@ class InputsState:
                   q_r, cfg.turbulence_q_rate_per_m, q_r**2)
         self.floor = cfg.turbulence_floor_mps
         self.axes = np.asarray(cfg.turbulence_rate_axes, dtype=np.float64)
+        if self.axes.shape != (3,):
+            raise ValueError(f"turbulence_rate_axes {cfg.turbulence_rate_axes!r}: expected "
+                             "three weights (roll, pitch, yaw rate)")
 
     def bind(self, meas: np.ndarray, cmd: np.ndarray, out: np.ndarray) -> tuple:
         """The arguments of :func:`inputs_chunk` after ``k0, k1, base`` for these buffers
@@ -198,12 +202,14 @@ class InputsState:
 
 def model_inputs(meas: np.ndarray, cmd: np.ndarray, cfg, dt_s: float = 0.01) -> np.ndarray:
     """The model's inputs per step, ``[da, de, dr, throttle, wind_u, wind_v, wind_w,
-    dq_vel, dq_p, dq_q, dq_r]``: the commands (through the actuator model when
-    ``cfg.actuator_tau_s`` > 0); with ``cfg.air_relative`` the wind in body axes inferred
-    from the previous sample's measurements (what is known when the step is predicted),
-    averaged over ``air_smooth_s``; with adaptive process noise the extra variance of the
-    velocities and of each rate (:func:`turbulence_intensity` states it). ``cfg`` is a
-    :class:`fdd_harness.detectors.mmae.BankConfig` (any object with its fields)."""
+    dq_vel, dq_p, dq_q, dq_r, turbulence_mps]`` (:data:`INPUT_COLUMNS`): the commands
+    (through the actuator model when ``cfg.actuator_tau_s`` > 0); with ``cfg.air_relative``
+    the wind in body axes inferred from the previous sample's measurements (what is known
+    when the step is predicted), averaged over ``air_smooth_s``; when the turbulence is
+    judged (adaptive process noise or the gate's widening), its intensity and the extra
+    variance of the velocities and of each rate: :func:`turbulence_intensity` of the
+    previous sample's :func:`level_wind` states it. ``cfg`` is a
+    :class:`fdd_harness.detectors.mmae.BankConfig`."""
     meas = np.ascontiguousarray(meas, dtype=np.float64)
     cmd = np.ascontiguousarray(cmd, dtype=np.float64)
     out = np.zeros((len(cmd), N_INPUTS))
@@ -222,7 +228,8 @@ def actuator_positions(cmd_rad: np.ndarray, tau_s: float, rate_limit_rad_s: floa
 
 
 def turbulence_intensity(wind: np.ndarray, cfg, dt_s: float) -> np.ndarray:
-    """Causal turbulence intensity (m/s) from the inferred wind (n, 3), the statement in
+    """Causal turbulence intensity (m/s) from the inferred wind (n, 3; the kernel feeds it
+    the previous sample's wind in the level frame, :func:`level_wind`), the statement in
     numpy of what :func:`inputs_chunk` computes: the std over the last
     ``turbulence_window_s`` of the wind smoothed over ``turbulence_smooth_s`` (three axes in
     quadrature), with what white sensor noise leaves in it taken out (its variance per

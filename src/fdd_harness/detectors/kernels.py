@@ -123,8 +123,8 @@ def kind_dim(kind):
 def _fx(sig, kind, cmd, other_a, other_e, prm, dt, xdot, out):
     """Model step of one sigma point of hypothesis ``kind``: the surfaces it carries are its
     states (random walks, carried unchanged); the others are ``other_a`` / ``other_e``
-    (kind 0: the commands in ``cmd``). ``cmd = [da, de, dr, throttle, wind_u, wind_v,
-    wind_w, extra velocity variance, extra rate variance]``."""
+    (kind 0: the commands in ``cmd``, a row of the model inputs:
+    :data:`fdd_harness.detectors.inputs.INPUT_COLUMNS`)."""
     if kind == 0:
         step_into(sig, cmd[0], cmd[1], cmd[2], cmd[3], prm, dt, xdot, out, cmd[4], cmd[5],
                   cmd[6])
@@ -210,12 +210,12 @@ def _update(x, P, n, z, R, L, work, xdot, res, S, sig, repairs, loglik_out):
 @numba.njit(cache=True)
 def ukf_step(x, P, n, kind, cmd, other_a, other_e, z, prm, dt, Q, R, wm0, wc0, wi, c_sqrt,
              sig, prop, L, work, xdot, res, S, loglik_out):
-    """Unscented predict with ``cmd = [da, de, dr, throttle, wind_u, wind_v, wind_w, dq_vel,
-    dq_p, dq_q, dq_r]`` (the last four: extra process-noise variance of the velocities and of
-    each rate this step), the surfaces the hypothesis does not carry at ``other_a`` /
-    ``other_e``, then the update with ``z``. Updates x, P in place; writes the residual
-    into ``res``, S into ``S`` and (maha, log|S|, repairs) into ``loglik_out``. Returns
-    False on a non-finite covariance."""
+    """Unscented predict with ``cmd`` a row of the model inputs (``[da, de, dr, throttle,
+    wind_u, wind_v, wind_w, dq_vel, dq_p, dq_q, dq_r, turbulence_mps]``; ``dq_*`` the extra
+    process-noise variance of the velocities and of each rate this step), the surfaces the
+    hypothesis does not carry at ``other_a`` / ``other_e``, then the update with ``z``.
+    Updates x, P in place; writes the residual into ``res``, S into ``S`` and (maha,
+    log|S|, repairs) into ``loglik_out``. Returns False on a non-finite covariance."""
     repairs = 0
     rc = _robust_chol(P, n, L, work)
     if rc < 0:
@@ -428,7 +428,7 @@ def chain_step(k, logp, p, floor, hist, filt_k, dec_k, run, ratio_threshold, con
     (log prior + log likelihood per mode) normalised into ``p`` with the floor; the moving
     average over the ``hist`` window (fewer samples at the start) into ``filt_k``; Zhang
     and Li's ratio decision into ``dec_k`` (ties go to the lowest index: no fault first),
-    a fault mode only where its ``gate`` (:func:`offset_gate`) is open; the confirmation
+    a fault mode only while its ``gate`` (:func:`offset_gate`) is open; the confirmation
     run ``run = [mode, length]``. Returns the declared mode."""
     nm = p.shape[0]
     window = hist.shape[0]
@@ -458,6 +458,8 @@ def chain_step(k, logp, p, floor, hist, filt_k, dec_k, run, ratio_threshold, con
         if f != j and filt_k[f] > second:
             second = filt_k[f]
     ratio = filt_k[j] / second if second > 0 else np.inf
+    # the gate holds back a new declaration and ends a standing one (a fault filter whose
+    # surface is back at its command, as after a fault clears, is not declared)
     if j != 0 and ratio >= ratio_threshold and gate[j] > 0.0:
         for f in range(nm):
             dec_k[f] = filt_k[f]

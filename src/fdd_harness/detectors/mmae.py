@@ -123,6 +123,18 @@ class BankConfig:
     surface_min_offset_deg: float = 1.0
 
     @property
+    def judges_turbulence(self) -> bool:
+        """Whether the turbulence intensity is computed (for the adaptive process noise or
+        the gate's widening)."""
+        return (self.turbulence_q_velocity_per_mps > 0 or self.turbulence_q_rate_per_m > 0
+                or any(v > 0 for v in self.declare_offset_per_mps))
+
+    @property
+    def uses_air_data(self) -> bool:
+        """Whether the measured airspeed, alpha and beta are needed."""
+        return bool(self.air_relative) or self.judges_turbulence
+
+    @property
     def kinds(self) -> np.ndarray:
         return np.array([MODE_KIND[m] for m in self.modes], dtype=np.int64)
 
@@ -338,6 +350,9 @@ class BankRunner:
         # the declaration gate (rad): the smallest offset, its widening per m/s of turbulence
         self.gate = (math.radians(cfg.declare_min_offset_deg),
                      np.radians(np.asarray(cfg.declare_offset_per_mps, dtype=np.float64)))
+        if self.gate[1].shape != (2,):
+            raise ValueError(f"declare_offset_per_mps {cfg.declare_offset_per_mps!r}: expected "
+                             "[aileron, elevator] (deg per m/s)")
 
     def alloc(self, n: int) -> dict[str, np.ndarray]:
         nf = len(self.cfg.modes)
@@ -405,8 +420,8 @@ class BankRunner:
 
 def prepare(record_meas: np.ndarray, record_cmd: np.ndarray, cfg: BankConfig,
             dt_s: float) -> tuple[np.ndarray, np.ndarray]:
-    """The measurements (n, >= 8: the states first) and the model inputs (n, 11) a detector
-    runs over."""
+    """The measurements (n, >= 8: the states first) and the model inputs (n,
+    :data:`~fdd_harness.detectors.inputs.N_INPUTS`) a detector runs over."""
     _check(record_meas, record_cmd)
     z = np.ascontiguousarray(record_meas, dtype=np.float64)
     c = model_inputs(np.asarray(record_meas, dtype=np.float64),
@@ -439,6 +454,30 @@ def run_bank(meas: np.ndarray, cmd: np.ndarray, params: np.ndarray, dt_s: float,
     z, c = prepare(meas, cmd, cfg, dt_s)
     out, status = drive(runner, z, c, chunk_steps)
     return runner.bank_result(out, status)
+
+
+def gate_open(states: np.ndarray, kinds: list[int], inputs: np.ndarray,
+              cfg: BankConfig) -> np.ndarray:
+    """The declaration gate per sample and mode (n, K), the statement in numpy of
+    :func:`fdd_harness.detectors.kernels.offset_gate`: a fault filter's surface estimate
+    (``states`` (K, n, 10)) at least ``declare_min_offset_deg`` + ``declare_offset_per_mps``
+    x the turbulence intensity (``inputs[:, 11]``) from the modelled position (``inputs[:,
+    0]`` aileron, ``[:, 1]`` elevator); no fault always open."""
+    base = math.radians(cfg.declare_min_offset_deg)
+    per = np.radians(np.asarray(cfg.declare_offset_per_mps, dtype=np.float64))
+    out = np.ones((inputs.shape[0], len(kinds)), dtype=bool)
+    for f, kind in enumerate(kinds):
+        if kind == 0:
+            continue
+        ok = np.zeros(inputs.shape[0], dtype=bool)
+        for s, col in ((0, M), (1, M + 1 if kind == 3 else M)):
+            if (s == 0 and kind not in (1, 3)) or (s == 1 and kind not in (2, 3)):
+                continue
+            limit = base + per[s] * inputs[:, 11]
+            off = np.abs(states[f, :, col] - inputs[:, s])
+            ok |= (limit <= 0.0) | (off >= limit)
+        out[:, f] = ok
+    return out
 
 
 def run_reference(meas: np.ndarray, cmd: np.ndarray, params: np.ndarray, dt_s: float,
@@ -476,7 +515,7 @@ def run_reference(meas: np.ndarray, cmd: np.ndarray, params: np.ndarray, dt_s: f
             oa = est[ia].x[M] if ia >= 0 else oa
             oe = est[ie].x[M] if ie >= 0 else oe
         lls = np.empty(nf)
-        extra = np.r_[[cmd[k, 7]] * 3, [cmd[k, 8]] * 3, np.zeros(NMAX - 6)]  # adaptive Q
+        extra = np.r_[[cmd[k, 7]] * 3, cmd[k, 8:11], np.zeros(NMAX - 6)]  # adaptive Q
         try:
             for f in range(nf):
                 d = dims[f]
@@ -499,7 +538,8 @@ def run_reference(meas: np.ndarray, cmd: np.ndarray, params: np.ndarray, dt_s: f
     dec = np.full((n, nf), np.nan)
     declared = np.zeros(n, dtype=np.int64)
     filt[:last] = clf.moving_average(raw[:last], cfg.maf_window)
-    dec[:last] = clf.decide(filt[:last], cfg.ratio_threshold)
+    dec[:last] = clf.decide(filt[:last], cfg.ratio_threshold,
+                            gate_open(states[:, :last], kinds, cmd[:last], cfg))
     dec[0] = np.eye(nf)[0]
     declared[:last] = clf.confirm(dec[:last], cfg.confirm_probability, cfg.confirm_samples)
     return BankResult(states, raw, filt, dec, declared, repairs, maha, failed, cfg.modes)

@@ -22,7 +22,7 @@ import yaml
 
 from fdd_harness.scenario import ScenarioError
 from fdd_harness.scoring import score_sweep
-from fdd_harness.sweep import run_sweep
+from fdd_harness.sweep import load_sweep, run_sweep
 from fdd_harness.sweep_stats import read_runs, scored_runs
 
 #: the varied keys that name a condition (not the fault draw, not the estimator)
@@ -75,7 +75,19 @@ def main(argv: list[str]) -> int:
         if not eq or not key or not vals:
             print(f"{item!r}: expected KEY=V1,V2 (a field of fdd:)", file=sys.stderr)
             return 2
-        grid[key] = _values(vals)
+        if key in grid:
+            print(f"{key}: given twice", file=sys.stderr)
+            return 2
+        try:
+            grid[key] = _values(vals)
+        except yaml.YAMLError as exc:
+            print(f"{item!r}: not YAML ({exc.problem})", file=sys.stderr)
+            return 2
+    try:
+        load_sweep(sweep)  # the sweep as `fdd-harness sweep` reads it: errors name the file
+    except ScenarioError as exc:
+        print(exc, file=sys.stderr)
+        return 2
     spec = yaml.safe_load(sweep.read_text())
     keys = [k for k in spec.get("vary", {}) if k.startswith(CONDITION_PREFIXES)]
     for combo in itertools.product(*grid.values()):

@@ -105,7 +105,9 @@ def test_compiled_bank_equals_the_reference_path_in_turbulence_with_the_gate(pla
     ins = model_inputs(rec.meas, rec.cmd, cfg, DT)
     shut = ~gate_open(fast.states, [0, 1, 2], ins, cfg)
     ungated = clf.decide(fast.filtered, cfg.ratio_threshold)
-    assert (shut & (ungated > 0) & (np.arange(3) > 0)).any()
+    top = ungated.argmax(axis=1)  # the mode the ratio test accepts (0: none)
+    rows = np.flatnonzero(top > 0)
+    assert shut[rows, top[rows]].any()  # ... and its own gate is shut on some samples
     turb = ins[:, 11] > 0  # the turbulence is seen, and the roll rate gets the most noise
     assert ins[:, 11].max() > 0.2 and np.all(ins[turb, 8] > ins[turb, 9])
 

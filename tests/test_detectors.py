@@ -394,12 +394,12 @@ def test_the_offset_gate_holds_a_declaration_back_until_the_offset_reaches_it(me
     cfg = robust()
     assert cfg.declare_min_offset_deg == 1.0
     one = run_detector(method, record(meas, cmd), cfg, PARAMS)
-    five = run_detector(method, record(meas, cmd), replace(cfg, declare_min_offset_deg=8.0),
+    eight = run_detector(method, record(meas, cmd), replace(cfg, declare_min_offset_deg=8.0),
                         PARAMS)
     np.testing.assert_array_equal(one.probabilities["filtered"],
-                                  five.probabilities["filtered"])
-    offset = np.abs(five.surfaces["aileron"] - model_inputs(meas, cmd, cfg, DT)[:, 0])
-    declared = five.declared_modes == "aileron"
+                                  eight.probabilities["filtered"])
+    offset = np.abs(eight.surfaces["aileron"] - model_inputs(meas, cmd, cfg, DT)[:, 0])
+    declared = eight.declared_modes == "aileron"
     assert declared.any() and (one.declared_modes[600:] == "aileron").mean() > 0.9
     assert np.all(offset[declared] >= math.radians(8.0))
     assert declared.argmax() > (one.declared_modes == "aileron").argmax()
@@ -483,3 +483,45 @@ def test_gate_and_axis_settings_reach_the_detector_config():
     assert one.declare_offset_per_mps == (3.0, 3.0)
     paper = config_from(FddCfg.model_validate({"preset": "paper"}), NoiseStd(0.02, 0.02, 0.02))
     assert paper.declare_min_offset_deg == 0.0 and paper.declare_offset_per_mps == (0.0, 0.0)
+
+
+@pytest.mark.parametrize("method", ["residual_chi2", "surface_estimate"])
+def test_methods_without_the_gate_do_not_carry_it_nor_need_its_air_data(method):
+    """The robust preset's gate reaches only the methods that read it: the chi-square test
+    and the surface estimator get none, so without the air-data inputs they run on a record
+    with no air data (own-model data, 8 columns)."""
+    fdd = FddCfg.model_validate({"method": method, "air_relative": False,
+                                 "turbulence_q_velocity_per_mps": 0.0,
+                                 "turbulence_q_rate_per_m": 0.0})
+    cfg = config_from(fdd, NoiseStd(0.02, 0.02, 0.02))
+    assert cfg.declare_min_offset_deg == 0.0 and cfg.declare_offset_per_mps == (0.0, 0.0)
+    assert not cfg.uses_air_data
+    meas, cmd = own_model_flight(800, aileron_offset_rad=math.radians(3.0), start=400)
+    res = run_detector(method, record(meas, cmd), cfg, PARAMS)
+    assert (res.declared_modes[500:] == "aileron").mean() > 0.9
+
+
+def test_numpy_gate_equals_the_kernel_gate_on_random_states():
+    """:func:`mmae.gate_open` (the reference path's gate) against
+    :func:`kernels.offset_gate`, four modes, random states, intensities and settings."""
+    from fdd_harness.detectors.mmae import gate_open
+
+    rng = np.random.default_rng(7)
+    kinds = [0, 1, 2, 3]
+    for _ in range(200):
+        n = 5
+        states = np.full((4, n, kernels.NMAX), np.nan)
+        for f, d in enumerate((8, 9, 9, 10)):
+            states[f, :, :d] = rng.normal(0.0, 0.05, (n, d))
+        ins = np.zeros((n, 12))
+        ins[:, :2] = rng.normal(0.0, 0.05, (n, 2))
+        ins[:, 11] = rng.choice([0.0, 0.3, 1.0], n)
+        cfg = BankConfig(declare_min_offset_deg=float(rng.choice([0.0, 1.0, 2.0])),
+                         declare_offset_per_mps=tuple(rng.choice([0.0, 1.0, 4.0], 2)))
+        ref = gate_open(states, kinds, ins, cfg)
+        gate = np.empty(4)
+        for i in range(n):
+            kernels.offset_gate(np.array(kinds), np.ascontiguousarray(states[:, i]), ins[i],
+                                math.radians(cfg.declare_min_offset_deg),
+                                np.radians(cfg.declare_offset_per_mps), gate)
+            np.testing.assert_array_equal(gate > 0, ref[i])

@@ -266,7 +266,8 @@ def replay(log_path: str | Path, scn=None, *,
         if users:
             raise LogError([f"{log_path}: missing column(s) {', '.join(AIR_COLUMNS)}: "
                             f"detector(s) {', '.join(users)} use the air data (the robust "
-                            "preset); add them, or replay with fdd: {preset: paper}"])
+                            "preset: air-relative aerodynamics, adaptive process noise, the "
+                            "gate's widening); add them, or replay with fdd: {preset: paper}"])
     if scn.faults:
         faults, truth = scn.fault_list(), "scenario"
     elif log.true_mode is not None:

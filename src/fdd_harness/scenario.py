@@ -24,7 +24,13 @@ from pydantic import (
 
 from fdd_harness.air import SEVERITY, Air, Gust, Turbulence
 from fdd_harness.autopilot import PID, AutopilotGains
-from fdd_harness.detectors import METHOD_FIELDS, METHODS, PRIMARY_NAME
+from fdd_harness.detectors import (
+    GATE_FIELDS,
+    GATED_METHODS,
+    METHOD_FIELDS,
+    METHODS,
+    PRIMARY_NAME,
+)
 from fdd_harness.detectors.base import THREE_MODES, canonical_modes
 from fdd_harness.detectors.mmae import BankConfig
 from fdd_harness.faults import KINDS, SURFACE_SIDES, Fault
@@ -268,9 +274,6 @@ PRESETS: dict[str, dict[str, Any]] = {
                "declare_offset_per_mps": [4.0, 4.0], "actuator_tau_s": 0.02},
 }
 DEFAULT_PRESET = "robust"
-#: the declaration gate's fields, and the methods that read them (the probabilistic ones)
-GATE_FIELDS = ("declare_min_offset_deg", "declare_offset_per_mps")
-GATED_METHODS = ("mmae_ukf", "mmae_ekf", "imm")
 
 
 class AssumedNoiseCfg(_Strict):
@@ -309,7 +312,7 @@ class FddCfg(_Strict):
     confirm_probability: float = Field(_BANK.confirm_probability, gt=0, lt=1)
     confirm_samples: int = Field(_BANK.confirm_samples, ge=1, le=MAX_WINDOW_SAMPLES)
     #: a fault mode is declared only while its surface estimate is this far (deg) from the
-    #: modelled position (0: the paper's decision)
+    #: modelled position (0, with no widening below: the paper's decision)
     declare_min_offset_deg: float = Field(_BANK.declare_min_offset_deg, ge=0, le=30)
     #: ... plus these (deg; aileron, elevator) per m/s of the turbulence intensity the air
     #: data show

@@ -27,6 +27,9 @@ from fdd_harness.detectors.base import ALL_MODES, DetectorResult, Record
 from fdd_harness.detectors.mmae import CHUNK_STEPS, BankConfig
 
 METHODS = ("mmae_ukf", "mmae_ekf", "imm", "residual_chi2", "surface_estimate")
+#: the declaration gate's fields, and the methods that read them (the probabilistic ones)
+GATE_FIELDS = ("declare_min_offset_deg", "declare_offset_per_mps")
+GATED_METHODS = ("mmae_ukf", "mmae_ekf", "imm")
 #: The settings only one method reads (set for another method: an error).
 METHOD_FIELDS = {"switch_probability": ("imm",),
                  "chi2_false_alarm_probability": ("residual_chi2",),
@@ -68,6 +71,8 @@ def config_from(fdd, noise) -> BankConfig:
                      modes=tuple(fdd.modes),
                      filter="ekf" if fdd.method == "mmae_ekf" else "ukf")
     extra = {k: getattr(fdd, k) for k in METHOD_FIELDS if getattr(fdd, k) is not None}
+    if fdd.method not in GATED_METHODS:  # the preset's gate: not theirs to read (or need)
+        extra.update(declare_min_offset_deg=0.0, declare_offset_per_mps=(0.0, 0.0))
     return replace(cfg, **extra)
 
 

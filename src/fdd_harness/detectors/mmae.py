@@ -77,7 +77,7 @@ class BankConfig:
     confirm_probability: float = 0.95
     confirm_samples: int = 10
     # a fault mode is declared only while its filter's surface estimate departs from the
-    # modelled position by at least this much (deg; 0: the paper's decision, no gate)
+    # modelled position by at least this much (deg; 0 with no widening: the paper's decision)
     declare_min_offset_deg: float = 0.0
     # ... plus these (deg, aileron and elevator) per m/s of turbulence intensity
     declare_offset_per_mps: tuple[float, float] = (0.0, 0.0)

@@ -13,10 +13,12 @@ import itertools
 import json
 import sys
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 
 import yaml
 
+from fdd_harness.scenario import ScenarioError
 from fdd_harness.sweep import run_sweep
 
 
@@ -24,12 +26,11 @@ def _value(text: str):
     return yaml.safe_load(text)
 
 
-def main(argv: list[str]) -> int:
-    sweep = Path(argv[0]).resolve()
-    grid = {}
-    for item in argv[1:]:
-        key, _, vals = item.partition("=")
-        grid[key] = [_value(v) for v in vals.split(",")]
+def sweeps_per_setting(sweep: Path, grid: dict[str, list]) -> Iterator[tuple[dict, Path, dict]]:
+    """Each combination of ``grid`` (``fdd`` field -> values) run as ``sweep`` with those
+    ``fdd`` values fixed (one-value ``choice``s), in a temporary folder: yields (setting,
+    its output folder, the sweep summary) while the folder exists. A bad setting raises
+    :class:`ScenarioError` naming ``sweep``."""
     spec = yaml.safe_load(sweep.read_text())
     for combo in itertools.product(*grid.values()):
         with tempfile.TemporaryDirectory() as tmp:
@@ -39,8 +40,21 @@ def main(argv: list[str]) -> int:
                 s["vary"][f"fdd.{key}"] = {"choice": [v]}
             f = Path(tmp) / "sweep.yaml"
             f.write_text(yaml.safe_dump(s))
-            summary = run_sweep(f, Path(tmp) / "out")
-        line = dict(zip(grid, combo, strict=True))
+            try:
+                summary = run_sweep(f, Path(tmp) / "out")
+            except ScenarioError as exc:  # a bad setting: named as the user's sweep
+                raise ScenarioError([e.replace(str(f), str(sweep)) for e in exc.errors]) from None
+            yield dict(zip(grid, combo, strict=True)), Path(tmp) / "out", summary
+
+
+def main(argv: list[str]) -> int:
+    sweep = Path(argv[0]).resolve()
+    grid = {}
+    for item in argv[1:]:
+        key, _, vals = item.partition("=")
+        grid[key] = [_value(v) for v in vals.split(",")]
+    for setting, _, summary in sweeps_per_setting(sweep, grid):
+        line = dict(setting)
         line["false_alarms_per_hour"] = round(summary["false_alarms_per_hour"] or 0, 1)
         line["false_alarm_time_fraction"] = round(summary["false_alarm_time_fraction"] or 0, 4)
         line["failed"] = summary["failed"]

@@ -13,16 +13,15 @@ the held-out ``scenarios/sweeps/environment_holdout.yaml`` and ``environment_hol
 
 from __future__ import annotations
 
-import itertools
 import sys
-import tempfile
 from pathlib import Path
 
 import yaml
+from tune_bank import sweeps_per_setting  # scripts/: the folder of this script
 
 from fdd_harness.scenario import ScenarioError
 from fdd_harness.scoring import score_sweep
-from fdd_harness.sweep import load_sweep, run_sweep
+from fdd_harness.sweep import load_sweep
 from fdd_harness.sweep_stats import read_runs, scored_runs
 
 #: the varied keys that name a condition (not the fault draw, not the estimator)
@@ -90,21 +89,12 @@ def main(argv: list[str]) -> int:
         return 2
     spec = yaml.safe_load(sweep.read_text())
     keys = [k for k in spec.get("vary", {}) if k.startswith(CONDITION_PREFIXES)]
-    for combo in itertools.product(*grid.values()):
-        with tempfile.TemporaryDirectory() as tmp:
-            s = dict(spec, base=str((sweep.parent / spec["base"]).resolve()))
-            s["vary"] = dict(spec.get("vary", {}))
-            for key, v in zip(grid, combo, strict=True):
-                s["vary"][f"fdd.{key}"] = {"choice": [v]}
-            f = Path(tmp) / "sweep.yaml"
-            f.write_text(yaml.safe_dump(s))
-            try:
-                run_sweep(f, Path(tmp) / "out")
-            except ScenarioError as exc:  # a bad setting: named as the sweep names it
-                print(str(exc).replace(str(f), str(sweep)), file=sys.stderr)
-                return 2
-            runs = scored_runs(read_runs(Path(tmp) / "out" / "runs.csv"))
-        report(runs, keys, str(dict(zip(grid, combo, strict=True))))
+    try:
+        for setting, out, _ in sweeps_per_setting(sweep, grid):
+            report(scored_runs(read_runs(out / "runs.csv")), keys, str(setting))
+    except ScenarioError as exc:  # a bad setting
+        print(exc, file=sys.stderr)
+        return 2
     return 0
 
 

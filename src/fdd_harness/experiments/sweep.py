@@ -219,45 +219,133 @@ def _worker_init(parent_pid: int) -> None:
     threading.Thread(target=watch, daemon=True).start()
 
 
-def _executor_local(todo: list[dict], workers: int) -> Iterable[dict]:
-    """Runs on a local process pool. If a worker process dies (the pool breaks), the runs
-    it took down are given to a fresh pool, so none is lost and none written twice. On
-    Ctrl-C (or the generator's close) the workers are stopped at once."""
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-    from concurrent.futures.process import BrokenProcessPool
-    from multiprocessing import get_context
+class LocalRunner:
+    """Runs tasks on one local process pool kept for the runner's life (a search submits
+    batch after batch; starting workers costs seconds). If a worker process dies (the pool
+    breaks), the tasks it took down go to a fresh pool, each at most ``POOL_RESTARTS + 1``
+    times in all; then its result is None. ``close(now=True)`` stops the workers at once."""
 
-    pending = list(todo)
-    for attempt in range(POOL_RESTARTS + 1):
-        lost: list[dict] = []
+    def __init__(self, workers: int) -> None:
+        self.workers, self.pool = workers, None
+        self._tasks: dict[int, tuple[Callable, Any, int]] = {}  # ticket: (fn, arg, tries)
+        self._futures: dict[Any, int] = {}
+        self._next = 0
+
+    def _start(self) -> None:
+        from concurrent.futures import ProcessPoolExecutor
+        from multiprocessing import get_context
+
         # the workers start with Ctrl-C ignored (a terminal sends it to the whole process
         # group, and a worker still importing would print a traceback): the parent stops
         # them
         previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
         try:
-            pool = ProcessPoolExecutor(max_workers=min(workers, len(pending)),
-                                       mp_context=get_context("spawn"),
-                                       initializer=_worker_init, initargs=(os.getpid(),))
-            futures = {pool.submit(run_one, r): r for r in pending}
+            self.pool = ProcessPoolExecutor(max_workers=self.workers,
+                                            mp_context=get_context("spawn"),
+                                            initializer=_worker_init, initargs=(os.getpid(),))
         finally:
             signal.signal(signal.SIGINT, previous)
+
+    def _send(self, ticket: int) -> None:
+        if self.pool is None:
+            self._start()
+        fn, arg, tries = self._tasks[ticket]
+        self._tasks[ticket] = (fn, arg, tries + 1)
+        self._futures[self.pool.submit(fn, arg)] = ticket
+
+    def submit(self, fn: Callable, arg: Any) -> int:
+        ticket = self._next
+        self._next += 1
+        self._tasks[ticket] = (fn, arg, 0)
+        self._send(ticket)
+        return ticket
+
+    def wait(self, tickets: Iterable[int]) -> list[tuple[int, Any]]:
+        """Block until at least one task is done; its (ticket, result) pairs."""
+        from concurrent.futures import FIRST_COMPLETED
+        from concurrent.futures import wait as wait_futures
+        from concurrent.futures.process import BrokenProcessPool
+
+        del tickets  # every task in flight is waited on
+        done, _ = wait_futures(list(self._futures), return_when=FIRST_COMPLETED)
+        out, broken = [], []
+        for fut in done:
+            ticket = self._futures.pop(fut)
+            try:
+                out.append((ticket, fut.result()))
+            except BrokenProcessPool:
+                broken.append(ticket)
+            else:
+                del self._tasks[ticket]
+        if broken:  # every future of the broken pool fails: resend them all
+            broken += [self._futures.pop(f) for f in list(self._futures)]
+            _stop_pool(self.pool)
+            self.pool = None
+            for ticket in sorted(broken):
+                if self._tasks[ticket][2] > POOL_RESTARTS:
+                    del self._tasks[ticket]
+                    out.append((ticket, None))
+                else:
+                    self._send(ticket)
+        return out
+
+    def close(self, now: bool = False) -> None:
+        if self.pool is not None:
+            if now:
+                _stop_pool(self.pool)
+            else:
+                self.pool.shutdown(wait=True)
+            self.pool = None
+
+
+class DaskRunner:
+    """Runs tasks on a Dask cluster (connected at once: an unreachable scheduler is a
+    :class:`ScenarioError` within ``SCHEDULER_TIMEOUT_S``)."""
+
+    def __init__(self, scheduler: str) -> None:
+        from distributed import Client
+
+        if not isinstance(scheduler, str) or "://" not in scheduler:
+            raise ScenarioError([f"--scheduler: {shown(scheduler)}: expected an address like "
+                                 "tcp://127.0.0.1:8786"])
         try:
-            for fut in as_completed(futures):
-                try:
-                    yield fut.result()
-                except BrokenProcessPool:
-                    lost.append(futures[fut])
-        except BaseException:
-            _stop_pool(pool)
-            raise
-        pool.shutdown(wait=True)
-        if not lost:
-            return
-        pending = lost
-        if attempt == POOL_RESTARTS:
-            for r in lost:
-                yield rows.failed_record(r, "worker", "worker process died "
-                                         f"{POOL_RESTARTS + 1} times on this run")
+            self.client = Client(scheduler, timeout=f"{SCHEDULER_TIMEOUT_S}s")
+        except Exception as exc:  # refused, unreachable, or something that is not Dask
+            raise ScenarioError([f"--scheduler: {shown(scheduler)}: no Dask scheduler "
+                                 f"answered there within {SCHEDULER_TIMEOUT_S:g} s "
+                                 f"({type(exc).__name__}); expected a running `dask "
+                                 "scheduler` at that address"]) from None
+        self._futures: dict[int, Any] = {}
+        self._next = 0
+
+    def submit(self, fn: Callable, arg: Any) -> int:
+        ticket = self._next
+        self._next += 1
+        self._futures[ticket] = self.client.submit(fn, arg, pure=False, retries=2)
+        return ticket
+
+    def wait(self, tickets: Iterable[int]) -> list[tuple[int, Any]]:
+        from distributed import wait as wait_futures
+
+        del tickets
+        wait_futures(list(self._futures.values()), return_when="FIRST_COMPLETED")
+        out = []
+        for ticket, fut in list(self._futures.items()):
+            if fut.done():
+                del self._futures[ticket]
+                out.append((ticket, fut.result()))
+        return out
+
+    def close(self, now: bool = False) -> None:
+        if now:
+            for fut in self._futures.values():
+                fut.cancel()
+        self.client.close()
+
+
+def executor(workers: int, scheduler: str | None = None) -> LocalRunner | DaskRunner:
+    """Where runs go: a Dask cluster at ``scheduler``, else ``workers`` local processes."""
+    return DaskRunner(scheduler) if scheduler else LocalRunner(workers)
 
 
 def _stop_pool(pool) -> None:
@@ -273,32 +361,20 @@ def _stop_pool(pool) -> None:
         p.join(timeout=2)
 
 
-def _executor_dask(todo: list[dict], scheduler: str) -> Iterable[dict]:
-    """Runs on a Dask cluster. Connects at once (an unreachable scheduler is a
-    :class:`ScenarioError` within ``SCHEDULER_TIMEOUT_S``), then yields rows."""
-    from distributed import Client
-
-    if not isinstance(scheduler, str) or "://" not in scheduler:
-        raise ScenarioError([f"--scheduler: {shown(scheduler)}: expected an address like "
-                             "tcp://127.0.0.1:8786"])
+def _records(runner: LocalRunner | DaskRunner, todo: list[dict]) -> Iterable[dict]:
+    """The records of a sweep's runs as they finish (a run whose worker died too often
+    recorded as failed); on Ctrl-C (or the generator's close) the workers stop at once."""
     try:
-        client = Client(scheduler, timeout=f"{SCHEDULER_TIMEOUT_S}s")
-    except Exception as exc:  # refused, unreachable, or something that is not Dask there
-        raise ScenarioError([f"--scheduler: {shown(scheduler)}: no Dask scheduler answered "
-                             f"there within {SCHEDULER_TIMEOUT_S:g} s ({type(exc).__name__}); "
-                             "expected a running `dask scheduler` at that address"]) from None
-    return _dask_rows(client, todo)
-
-
-def _dask_rows(client, todo: list[dict]) -> Iterable[dict]:
-    from distributed import as_completed
-
-    try:
-        futures = client.map(run_one, todo, pure=False, retries=2)
-        for fut in as_completed(futures):
-            yield fut.result()
-    finally:
-        client.close()
+        tickets = {runner.submit(run_one, r): r for r in todo}
+        while tickets:
+            for ticket, rec in runner.wait(tickets):
+                run = tickets.pop(ticket)
+                yield rec if rec is not None else rows.failed_record(
+                    run, "worker", f"worker process died {POOL_RESTARTS + 1} times on this run")
+    except BaseException:
+        runner.close(now=True)
+        raise
+    runner.close()
 
 
 class SweepInterrupted(Exception):
@@ -368,7 +444,7 @@ def run_sweep(sweep_file: str | Path, out_dir: str | Path, *, workers: int | Non
         source = None
         todo = [r for r in runs if r["run"] not in done]
         if todo and scheduler:
-            source = _executor_dask(todo, scheduler)  # connects now: a bad address is exit 2
+            source = _records(DaskRunner(scheduler), todo)  # a bad address: exit 2 now
         out.mkdir(parents=True, exist_ok=True)
         write_marker(out, "sweep", runs_sha256=ident, sweep_file=str(sweep_file),
                      runs=len(runs))
@@ -377,7 +453,8 @@ def run_sweep(sweep_file: str | Path, out_dir: str | Path, *, workers: int | Non
         try:
             if todo:
                 if source is None:
-                    source = _executor_local(todo, workers or os.cpu_count() or 1)
+                    source = _records(LocalRunner(min(workers or os.cpu_count() or 1,
+                                                      len(todo))), todo)
                 bar = _bar(len(todo))
                 with RecordLog(out, cols) as log:
                     for rec in source:
@@ -418,17 +495,20 @@ def finished_runs(out: Path) -> set[int]:
 
 
 class RecordLog:
-    """Appends each run's record to ``runs.jsonl`` and its row to ``runs.csv`` as it
-    arrives, flushed and synced (a crash loses only the runs in flight)."""
+    """Appends each run's record to ``runs.jsonl`` and its row to ``runs.csv`` (or the
+    files named) as it arrives, flushed and synced (a crash loses only the runs in flight)."""
 
-    def __init__(self, out: Path, cols: list[str]) -> None:
+    def __init__(self, out: Path, cols: list[str], *, jsonl: str = "runs.jsonl",
+                 csv_name: str = "runs.csv",
+                 flatten: Callable[[dict], dict] = rows.flatten) -> None:
         self.out, self.cols = out, cols
+        self.jsonl, self.csv_name, self.flatten = jsonl, csv_name, flatten
 
     def __enter__(self) -> RecordLog:
-        csv_path = self.out / RUNS_CSV
+        csv_path = self.out / self.csv_name
         if csv_path.is_file():
             _drop_partial_last_line(csv_path)
-        self._jsonl = (self.out / RUNS_JSONL).open("a", encoding="utf-8")
+        self._jsonl = (self.out / self.jsonl).open("a", encoding="utf-8")
         self._csv = csv_path.open("a", newline="")
         self._writer = csv.DictWriter(self._csv, fieldnames=self.cols, extrasaction="ignore")
         if self._csv.tell() == 0:
@@ -439,7 +519,7 @@ class RecordLog:
         self._jsonl.write(rows.dumps(rec) + "\n")
         self._jsonl.flush()
         os.fsync(self._jsonl.fileno())
-        self._writer.writerow(rows.flatten(rec))
+        self._writer.writerow(self.flatten(rec))
         self._csv.flush()
 
     def __exit__(self, *exc) -> None:

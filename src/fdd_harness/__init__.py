@@ -7,6 +7,7 @@ The public surface (docs/api.md)::
     scn = fh.load_scenario("scenarios/paper_floating.yaml")   # or a dict
     res = fh.run(scn, seed=3)                # .summary, .timeseries, .plot(), .save(dir)
     fh.sweep("scenarios/sweeps/noise_aileron.yaml", "out/noise")
+    fh.search("scenarios/search/false_alarms_fault_free.yaml", "out/fa")  # worst flights
     rep = fh.replay("out/lip/timeseries.csv")
     det = fh.online_detector({"method": "imm"})   # .step(meas, cmd) per sample
     fh.list_detectors()                      # every registered detector
@@ -28,7 +29,7 @@ __version__ = "0.2.0"
 
 _EXPORTS = {
     "load_scenario": "fdd_harness.api", "run": "fdd_harness.api",
-    "sweep": "fdd_harness.api", "replay": "fdd_harness.api",
+    "sweep": "fdd_harness.api", "search": "fdd_harness.api", "replay": "fdd_harness.api",
     "online_detector": "fdd_harness.api", "list_detectors": "fdd_harness.api",
     "identify": "fdd_harness.api", "alfa_import": "fdd_harness.api",
     "alfa_benchmark": "fdd_harness.api", "IdentifyResult": "fdd_harness.api",

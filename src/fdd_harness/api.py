@@ -130,6 +130,16 @@ def sweep(sweep_file: str | Path, out: str | Path, *, workers: int | None = None
     return run_sweep(sweep_file, out, workers=workers, scheduler=scheduler, resume=resume)
 
 
+def search(spec_file: str | Path, out: str | Path, *, workers: int | None = None,
+           scheduler: str | None = None, resume: bool = False) -> dict[str, Any]:
+    """Run (or, with ``resume``, finish) a worst-case search file into the folder ``out``
+    (docs/search.md); returns its summary. Bad input raises :class:`ConfigError`; Ctrl-C
+    :class:`fdd_harness.experiments.search.SearchInterrupted`."""
+    from fdd_harness.experiments.search import run_search
+
+    return run_search(spec_file, out, workers=workers, scheduler=scheduler, resume=resume)
+
+
 @dataclass
 class ReplayResult:
     """A replay: its ``summary`` and the declarations table (``table``; :attr:`declarations`

@@ -80,16 +80,24 @@ def _is_sweep_file(data) -> bool:
     return isinstance(data, dict) and "base" in data and ("vary" in data or "runs" in data)
 
 
+def _is_search_file(data) -> bool:
+    return isinstance(data, dict) and "base" in data and ("space" in data
+                                                          or "objective" in data)
+
+
 def _cmd_validate(args: argparse.Namespace) -> int:
     from fdd_harness.config import ConfigError, read_yaml
     from fdd_harness.experiments.scenario import validate_mapping
+    from fdd_harness.experiments.search import Search
     from fdd_harness.experiments.sweep import load_sweep
 
     bad = 0
     for path in args.files:
         try:
             data = read_yaml(path)
-            if _is_sweep_file(data):
+            if _is_search_file(data):
+                Search(path)  # the spec, its base and the ends of every searched range
+            elif _is_sweep_file(data):
                 load_sweep(path)  # the sweep, its base and every expanded run
             else:
                 validate_mapping(data, str(path), base_dir=Path(path).resolve().parent)
@@ -107,7 +115,14 @@ def _expect_kind(path, kind: str, data=None) -> None:
     (``data``: the file's YAML, if already read)."""
     from fdd_harness.config import ConfigError, read_yaml
 
-    is_sweep = _is_sweep_file(read_yaml(path) if data is None else data)
+    data = read_yaml(path) if data is None else data
+    is_sweep, is_search = _is_sweep_file(data), _is_search_file(data)
+    if kind != "search" and is_search:
+        raise ConfigError([f"{path}: is a search file (base, space, objective); run it with "
+                           "fdd-harness search"])
+    if kind == "search" and not is_search:
+        raise ConfigError([f"{path}: is not a search file (expected base, trials, space "
+                           "and objective; docs/search.md)"])
     if kind == "scenario" and is_sweep:
         raise ConfigError([f"{path}: is a sweep file (base, runs, vary); run it with "
                            "fdd-harness sweep"])
@@ -246,7 +261,11 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
     out = Path(args.dir)
     try:
-        if (out / "runs.jsonl").is_file() and (out / "summary.json").is_file():
+        if (out / "trials.jsonl").is_file() and (out / "summary.json").is_file():
+            from fdd_harness.output.search_report import search_plots
+
+            written = search_plots(out)
+        elif (out / "runs.jsonl").is_file() and (out / "summary.json").is_file():
             from fdd_harness.output.sweep_report import check_sweep_files, sweep_plots
 
             check_sweep_files(out)
@@ -411,6 +430,35 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_search(args: argparse.Namespace) -> int:
+    from fdd_harness.config import ConfigError
+    from fdd_harness.experiments.search import SearchInterrupted, run_search
+
+    try:
+        _expect_kind(args.file, "search")
+    except ConfigError as exc:
+        raise UsageError(exc.errors) from None
+    if not args.scheduler:
+        _compile_note()
+    try:
+        s = run_search(args.file, args.out, workers=args.workers, scheduler=args.scheduler,
+                       resume=args.resume)
+    except ConfigError as exc:
+        raise UsageError(exc.errors) from None
+    except SearchInterrupted as exc:
+        extra = f" --scheduler {args.scheduler}" if args.scheduler else ""
+        print(f"fdd-harness search: interrupted: {exc.saved} of {exc.total} trials saved in "
+              f"{exc.out}; finish with: fdd-harness search {args.file} --out {args.out} "
+              f"--resume{extra}", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    worst = s["worst"][0] if s["worst"] else None
+    print(json.dumps({"search": s["search"], "final_worst": s["final_worst"],
+                      "passed_baseline_at_trial": s["passed_baseline_at_trial"],
+                      "worst": worst and worst["scenario_file"], "wall_s": s["wall_s"]}))
+    print(f"report: {args.out}")
+    return EXIT_OK
+
+
 def _cmd_detectors(args: argparse.Namespace) -> int:
     from fdd_harness.detectors.registry import describe_all
 
@@ -484,6 +532,18 @@ def build_parser() -> argparse.ArgumentParser:
                    help="finish an interrupted sweep: only the runs not in runs.csv")
     p.set_defaults(func=_cmd_sweep)
 
+    p = sub.add_parser("search", help="an optimiser hunts for the flights where a detector "
+                       "does worst (docs/search.md)")
+    p.add_argument("file", metavar="SPEC.yaml")
+    p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("--workers", type=_workers, default=None,
+                   help="local processes (default: all cores)")
+    p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                   help="run on this Dask distributed scheduler instead")
+    p.add_argument("--resume", action="store_true",
+                   help="finish an interrupted search from its journal (same spec only)")
+    p.set_defaults(func=_cmd_search)
+
     p = sub.add_parser("replay", help="run the detectors over a recorded log (docs/replay.md"
                        " has the format; a run's timeseries.csv is one)")
     p.add_argument("log", metavar="LOG.csv")
@@ -555,9 +615,41 @@ def _terminate(signum, frame) -> None:
     raise KeyboardInterrupt(f"signal {signum}")
 
 
+def _interrupted_inside(exc: BaseException) -> bool:
+    """Whether a KeyboardInterrupt is in the exception's chain (an ImportError raised
+    while a Ctrl-C interrupted the import)."""
+    seen: set[int] = set()
+    e: BaseException | None = exc
+    while e is not None and id(e) not in seen:
+        if isinstance(e, KeyboardInterrupt):
+            return True
+        seen.add(id(e))
+        e = e.__cause__ or e.__context__
+    return False
+
+
+def _forget_unhandled_interrupt() -> None:
+    """CPython marks an interrupt "unhandled" when it lands inside code a C extension runs
+    through ``PyRun_String`` (some do, while they are imported), and then ends the process
+    by SIGINT after ``main`` has handled it and returned 130. Evaluating any string through
+    the same C path clears that mark, so the exit status is the 130 we return."""
+    try:
+        import ctypes
+
+        ctypes.pythonapi.PyRun_SimpleString(b"pass")
+    except (OSError, AttributeError):  # not CPython: no such mark to clear
+        pass
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)  # argparse exits 2 on bad arguments itself
+    try:
+        parser = build_parser()
+        args = parser.parse_args(argv)  # argparse exits 2 on bad arguments itself
+    except KeyboardInterrupt:  # Ctrl-C before a command started: nothing was written
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        print("fdd-harness: interrupted before it started", file=sys.stderr)
+        _forget_unhandled_interrupt()
+        return EXIT_INTERRUPTED
     signal.signal(signal.SIGTERM, _terminate)  # SIGTERM ends a run as Ctrl-C does
     try:
         return int(args.func(args))
@@ -571,6 +663,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         signal.signal(signal.SIGTERM, signal.SIG_IGN)
         print(f"fdd-harness {args.command}: interrupted; nothing half-written (earlier "
               "outputs are as they were)", file=sys.stderr)
+        _forget_unhandled_interrupt()
         return EXIT_INTERRUPTED
     except OSError as exc:  # the environment: disk full, permissions, a vanished folder
         where = f" {exc.filename}" if getattr(exc, "filename", None) else ""
@@ -578,6 +671,12 @@ def main(argv: Sequence[str] | None = None) -> int:
               f"{exc.strerror or exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except Exception as exc:  # a bug: say where to report it
+        if _interrupted_inside(exc):  # Ctrl-C inside an import (numpy turns it into this)
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+            print(f"fdd-harness {args.command}: interrupted; nothing half-written (earlier "
+                  "outputs are as they were)", file=sys.stderr)
+            _forget_unhandled_interrupt()
+            return EXIT_INTERRUPTED
         if os.environ.get("FDD_HARNESS_DEBUG"):
             raise
         print(f"fdd-harness {args.command}: internal error: {type(exc).__name__}: "

@@ -30,17 +30,21 @@ OUR_FILES = {"run": {"timeseries.csv", "summary.json"},
              "sweep": {"runs.csv", "runs.jsonl", "summary.json"},
              "replay": {"declarations.csv", "summary.json"},
              "alfa_import": {"flights.json"},
-             "alfa_benchmark": {"summary.json", "flights.csv", "flights.json"}}
+             "alfa_benchmark": {"summary.json", "flights.csv", "flights.json"},
+             "search": {"trials.csv", "trials.jsonl", "summary.json", "journal.log",
+                        "journal.log.lock"}}
 #: Files of a kind whose names vary (an import's one log per flight), by pattern.
 OUR_FILE_PATTERNS = {"alfa_import": re.compile(r"^[A-Za-z0-9_.+-]+\.csv$")}
 #: Sub-folders of a kind whose files' names vary, by pattern (besides ``plots/``).
 OUR_DIRS = {"alfa_benchmark": {"plots": re.compile(r"^[A-Za-z0-9_.+-]+\.png$"),
-                               "declarations": re.compile(r"^[A-Za-z0-9_.+-]+\.csv$")}}
+                               "declarations": re.compile(r"^[A-Za-z0-9_.+-]+\.csv$")},
+           "search": {"worst": re.compile(r"^[0-9]{2,3}\.yaml$")}}
 OUR_PLOTS = {"run": {"surfaces.png", "probabilities.png", "states.png", "onsets.png",
                      "detectors.png"},
              "sweep": {"rms_capacity.png", "delays.png", "confusion.png", "comparison.png",
-                       "tradeoff.png"},
-             "replay": {"detectors.png"}}
+                       "tradeoff.png", "parameters.png"},
+             "replay": {"detectors.png"},
+             "search": {"convergence.png", "parameters.png"}}
 _TMP_FILE = re.compile(r"^\..+\.[A-Za-z0-9_]{8}\.tmp$")  # atomic_write's temporary files
 
 

@@ -1,0 +1,667 @@
+"""Worst-case search: an optimiser (Optuna's ask-and-tell interface) proposes flights from a
+space of scenario values, each trial is one run of the base scenario scored by the scoring
+contract, and the search keeps the flights where the objective is worst (docs/search.md).
+
+Reproducibility: trial ``n``'s values depend only on the search's seed, its ``batch`` and
+the trials before it. The optimiser asks ``batch`` trials, they run (anywhere, in any order),
+and they are told in trial order before the next batch is asked; every ask uses a sampler
+seeded from ``(seed, n)``. So the number of workers, a Dask cluster or a ``--resume`` after a
+kill changes no value. The random baseline draws its trials independently of each other
+(seeded the same way) and so may run in any order, filling the workers while the optimiser
+waits for its batch.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+import math
+import os
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+from pydantic import Field, ValidationError, field_validator, model_validator
+
+from fdd_harness.config import ConfigError, StrictModel, format_errors, read_yaml, shown
+from fdd_harness.experiments import rows
+from fdd_harness.experiments.scenario import resolve_files, validate_mapping
+from fdd_harness.experiments.sweep import MAX_WORKERS, RecordLog, _lock, _set_path, executor
+
+MAX_TRIALS = 10_000
+SAMPLERS = ("tpe", "cmaes", "random")
+STREAMS = ("search", "random")  # the optimiser's trials and the random baseline's
+TRIALS_JSONL, TRIALS_CSV, JOURNAL = "trials.jsonl", "trials.csv", "journal.log"
+SEED_MAX = 2**63 - 1
+
+
+class Param(StrictModel):
+    """One searched value: ``uniform: [a, b]`` (a float), ``int: [a, b]`` (an integer, both
+    ends included) or ``choice: [...]`` (any YAML values: numbers, names, whole sections)."""
+
+    uniform: list[float] | None = Field(None, min_length=2, max_length=2)
+    int_: list[int] | None = Field(None, min_length=2, max_length=2, alias="int")
+    choice: list[Any] | None = Field(None, min_length=1, max_length=1000)
+
+    @model_validator(mode="after")
+    def _one(self) -> Param:
+        given = [k for k, v in (("uniform", self.uniform), ("int", self.int_),
+                                ("choice", self.choice)) if v is not None]
+        if len(given) != 1:
+            raise ValueError("expected exactly one of uniform: [a, b], int: [a, b], "
+                             f"choice: [...]; got {given or 'none'}")
+        rng = self.uniform if self.uniform is not None else self.int_
+        if rng is not None and not rng[1] >= rng[0]:
+            raise ValueError(f"[{rng[0]}, {rng[1]}]: expected a <= b")
+        return self
+
+    def ends(self) -> list[Any]:
+        """The values that bound this dimension (each is validated in the base before any
+        trial runs)."""
+        if self.choice is not None:
+            return list(self.choice)
+        return list(self.uniform if self.uniform is not None else self.int_)
+
+
+class Objective(StrictModel):
+    """``maximize: PATH`` or ``minimize: PATH``: a dotted path into a run's summary.json
+    (``false_alarm_count``, ``faults.0.delay_s``, ``detectors.imm.false_alarm_time_s``,
+    ``flight.peak_bank_deg``). A boolean counts 1 for true. ``when_null``: the value when the
+    path holds null (a missed fault's delay, say); ``when_failed``: the value of a run that
+    produced no summary (the plant or the estimator failed). Left out, such a trial has no
+    value: it is recorded, but neither the optimiser nor the worst list counts it."""
+
+    maximize: str | None = Field(None, pattern=r"^[A-Za-z0-9_]+(\.[A-Za-z0-9_]+)*$",
+                                 max_length=200)
+    minimize: str | None = Field(None, pattern=r"^[A-Za-z0-9_]+(\.[A-Za-z0-9_]+)*$",
+                                 max_length=200)
+    when_null: float | None = None
+    when_failed: float | None = None
+
+    @model_validator(mode="after")
+    def _one(self) -> Objective:
+        if (self.maximize is None) == (self.minimize is None):
+            raise ValueError("expected exactly one of maximize: PATH or minimize: PATH")
+        return self
+
+    @property
+    def path(self) -> str:
+        return self.maximize or self.minimize  # type: ignore[return-value]
+
+    @property
+    def direction(self) -> str:
+        return "maximize" if self.maximize else "minimize"
+
+
+class SearchSpec(StrictModel):
+    name: str = Field(pattern=r"^[A-Za-z0-9_-]+$", max_length=100)
+    base: str
+    seed: int = Field(0, ge=0, le=SEED_MAX)
+    trials: int = Field(gt=0, le=MAX_TRIALS)
+    sampler: Literal["tpe", "cmaes", "random"] = "tpe"
+    space: dict[str, Param] = Field(min_length=1, max_length=100)
+    objective: Objective
+    keep: int = Field(5, ge=1, le=100)
+    baseline: bool = True
+    batch: int = Field(4, ge=1, le=MAX_WORKERS)
+
+    @field_validator("base")
+    @classmethod
+    def _yaml_file(cls, v: str) -> str:
+        if not v.lower().endswith((".yaml", ".yml")):
+            raise ValueError("expected a .yaml scenario file")
+        return v
+
+    @field_validator("space")
+    @classmethod
+    def _paths(cls, v: dict[str, Param]) -> dict[str, Param]:
+        for key in v:
+            if not key or any(not part for part in key.split(".")):
+                raise ValueError(f"{shown(key)}: expected a dotted path such as "
+                                 "initial.airspeed_mps")
+        return v
+
+
+class SearchInterrupted(Exception):
+    """Ctrl-C or SIGTERM during a search: what was saved, and how to finish it."""
+
+    def __init__(self, saved: int, total: int, out: Path) -> None:
+        super().__init__(f"{saved} of {total} trials saved in {out / TRIALS_CSV}")
+        self.saved, self.total, self.out = saved, total, out
+
+
+class Search:
+    """A validated search: its spec, the base scenario (files resolved) and its identity."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        raw = read_yaml(self.path, "a search file")
+        if not isinstance(raw, dict):
+            raise ConfigError([f"{self.path}: expected a YAML mapping at the top level"])
+        try:
+            self.spec = SearchSpec.model_validate(raw)
+        except ValidationError as exc:
+            raise ConfigError(format_errors(str(self.path), exc)) from None
+        spec = self.spec
+        self.base_path = (self.path.parent / spec.base).resolve()
+        if not self.base_path.is_file():
+            raise ConfigError([f"{self.path}: base: {shown(spec.base)}: no such scenario "
+                               f"file ({self.base_path})"])
+        base = read_yaml(self.base_path)
+        validate_mapping(base, str(self.base_path), base_dir=self.base_path.parent)
+        self.base = resolve_files(base, self.base_path.parent)
+        self._check_space()
+        text = json.dumps({"spec": spec.model_dump(by_alias=True), "base": self.base},
+                          sort_keys=True, separators=(",", ":"), default=str)
+        self.sha256 = hashlib.sha256(text.encode()).hexdigest()
+
+    @property
+    def paths(self) -> list[str]:
+        """The searched paths other than the run's seed, in the spec's order."""
+        return [k for k in self.spec.space if k != "seed"]
+
+    def _check_space(self) -> None:
+        """Every path exists in the base and each end of its range (every choice) gives a
+        scenario the base accepts."""
+        errors: list[str] = []
+        self.max_faults = len(self.base.get("faults") or [])
+        for key, param in self.spec.space.items():
+            where = f"{self.path}: space.{key[:80]}"
+            if key == "seed":
+                if param.int_ is None or param.int_[0] < 0 or param.int_[1] > SEED_MAX:
+                    errors.append(f"{where}: expected int: [a, b] within 0 to {SEED_MAX} "
+                                  "(the run's seed)")
+                continue
+            try:
+                _set_path(copy.deepcopy(self.base), key, None)
+            except KeyError as exc:
+                errors.append(f"{where}: no such field in the base scenario ({exc.args[0]})")
+                continue
+            for value in param.ends():
+                data = copy.deepcopy(self.base)
+                _set_path(data, key, copy.deepcopy(value))
+                try:
+                    validate_mapping(data, "x", allow_zero_noise=True)
+                except ConfigError as exc:
+                    why = exc.errors[0].split(": ", 1)[-1] if exc.errors else "refused"
+                    errors.append(f"{where}: {shown(value)}: the scenario refuses this "
+                                  f"value ({why})")
+                    break
+                self.max_faults = max(self.max_faults, len(data.get("faults") or []))
+        if errors:
+            raise ConfigError(errors)
+
+    def scenario(self, values: dict[str, Any], seed: int) -> dict:
+        """The complete scenario of one trial: the base with the trial's values and seed."""
+        data = copy.deepcopy(self.base)
+        for key in self.paths:
+            _set_path(data, key, copy.deepcopy(values[key]))
+        data["seed"] = int(seed)
+        return data
+
+    def columns(self, compared: list[str]) -> list[str]:
+        cols = rows.columns(self.paths, self.max_faults, 0, compared)
+        head = ["trial", "sampler", *self.paths, "seed", "value"]
+        return head + [c for c in cols if c not in head and c != "run"]
+
+
+def lookup(summary: dict, path: str) -> tuple[bool, Any]:
+    """The value at a dotted path of a summary: (found, value)."""
+    node: Any = summary
+    for part in path.split("."):
+        if isinstance(node, dict) and part in node:
+            node = node[part]
+        elif isinstance(node, list) and part.isdigit() and int(part) < len(node):
+            node = node[int(part)]
+        else:
+            return False, None
+    return True, node
+
+
+def _number(value: Any) -> float | None:
+    if isinstance(value, bool):
+        return 1.0 if value else 0.0
+    if isinstance(value, (int, float)) and math.isfinite(value):
+        return float(value)
+    return None
+
+
+def check_objective(search: Search) -> float | None:
+    """Fly the base scenario once (not a trial) and check that the objective's path is in
+    its summary and holds a number, a boolean or null; returns the base's value. A
+    :class:`ConfigError` naming ``objective`` otherwise."""
+    from fdd_harness.experiments.simulate import run_scenario
+
+    obj = search.spec.objective
+    scn = validate_mapping(search.base, str(search.base_path), allow_zero_noise=True)
+    summary = run_scenario(scn).summary
+    found, value = lookup(summary, obj.path)
+    where = f"{search.path}: objective.{obj.direction}: {shown(obj.path)}"
+    if not found:
+        top = ", ".join(sorted(summary)[:12])
+        raise ConfigError([f"{where}: no such field in a run's summary.json (the base "
+                           f"scenario's summary has, at the top: {top}, ...)"])
+    if value is not None and _number(value) is None:
+        raise ConfigError([f"{where}: holds {shown(value)} in the base's summary; expected "
+                           "a number, a boolean or null"])
+    return value_of(obj, {"status": summary["status"], "objective_raw": value})
+
+
+def value_of(obj: Objective, rec: dict) -> float | None:
+    """What a trial is worth: the number at the objective's path; ``when_null`` for null;
+    ``when_failed`` for a run that produced no summary (None: the trial has no value)."""
+    if rec.get("status") == "failed":
+        return obj.when_failed
+    v = _number(rec.get("objective_raw"))
+    return obj.when_null if v is None else v
+
+
+def run_trial(task: dict) -> dict:
+    """One trial to its record (top level: picklable for processes and Dask): the sweep
+    record of the run plus ``trial``, ``sampler`` and the raw objective value."""
+    from fdd_harness.experiments.simulate import run_scenario
+
+    t0 = time.perf_counter()
+    extra = {"trial": task["run"], "sampler": task["sampler"]}
+    try:
+        scn = validate_mapping(task["scenario"], f"trial {task['run']}", allow_zero_noise=True)
+        task = {**task, "preset": getattr(scn.fdd, "preset", None)}
+        summary = run_scenario(scn).summary
+    except Exception as exc:
+        return {**rows.failed_record(task, "exception", f"{type(exc).__name__}: {exc}",
+                                     round(time.perf_counter() - t0, 3)),
+                **extra, "objective_raw": None}
+    rec = rows.record(task, summary, scn.detector_name, round(time.perf_counter() - t0, 3))
+    _, raw = lookup(summary, task["objective"])
+    return {**rec, **extra, "objective_raw": raw if _number(raw) is not None else None}
+
+
+def _seed(seed: int, stream: int, n: int) -> int:
+    return int(np.random.SeedSequence([seed, stream, n]).generate_state(1)[0])
+
+
+def _sampler(kind: str, seed: int):
+    import optuna
+
+    if kind == "tpe":
+        return optuna.samplers.TPESampler(seed=seed, multivariate=True)
+    if kind == "cmaes":  # choices (categorical) are drawn at random, as CMA-ES has no such
+        return optuna.samplers.CmaEsSampler(
+            seed=seed, warn_independent_sampling=False,
+            independent_sampler=optuna.samplers.RandomSampler(seed=seed))
+    return optuna.samplers.RandomSampler(seed=seed)
+
+
+def _distributions(spec: SearchSpec) -> dict:
+    from optuna.distributions import (
+        CategoricalDistribution,
+        FloatDistribution,
+        IntDistribution,
+    )
+
+    out = {}
+    for key, p in spec.space.items():
+        if p.uniform is not None:
+            out[key] = FloatDistribution(*p.uniform)
+        elif p.int_ is not None:
+            out[key] = IntDistribution(*p.int_)
+        else:  # by index: a choice may be a whole section, which Optuna does not hold
+            out[key] = CategoricalDistribution(list(range(len(p.choice))))
+    return out
+
+
+class _Streams:
+    """The two Optuna studies (optimiser and baseline) in one journal file."""
+
+    def __init__(self, search: Search, out: Path) -> None:
+        import optuna
+        from optuna.storages import JournalStorage
+        from optuna.storages.journal import JournalFileBackend
+
+        optuna.logging.set_verbosity(optuna.logging.WARNING)
+        self.search = search
+        spec = search.spec
+        storage = JournalStorage(JournalFileBackend(str(out / JOURNAL)))
+        self.dists = _distributions(spec)
+        names = STREAMS if spec.baseline else STREAMS[:1]
+        self.studies = {s: optuna.create_study(study_name=s, storage=storage,
+                                               direction=spec.objective.direction,
+                                               load_if_exists=True) for s in names}
+
+    def ask(self, stream: str) -> None:
+        spec = self.search.spec
+        study = self.studies[stream]
+        n = len(study.trials)
+        kind = spec.sampler if stream == "search" else "random"
+        study.sampler = _sampler(kind, _seed(spec.seed, 2 + STREAMS.index(stream), n))
+        study.ask(self.dists)
+
+    def task(self, stream: str, number: int, params: dict) -> dict:
+        """A trial's run from its parameters (indices for choices)."""
+        spec = self.search.spec
+        values = {}
+        for key, p in spec.space.items():
+            v = params[key]
+            values[key] = copy.deepcopy(p.choice[int(v)]) if p.choice is not None else v
+        seed = (int(values.pop("seed")) if "seed" in values
+                else _seed(spec.seed, STREAMS.index(stream), number))
+        return {"run": number, "sampler": stream, "seed": seed, "values": values,
+                "preset": None, "objective": spec.objective.path,
+                "scenario": self.search.scenario(values, seed)}
+
+    def tell(self, stream: str, number: int, value: float | None) -> None:
+        import optuna
+
+        study = self.studies[stream]
+        if value is None:
+            study.tell(number, state=optuna.trial.TrialState.FAIL)
+        else:
+            study.tell(number, value)
+
+
+def _read_records(path: Path) -> dict[tuple[str, int], dict]:
+    from fdd_harness.experiments.sweep import _drop_partial_last_line
+
+    out: dict[tuple[str, int], dict] = {}
+    if not path.is_file():
+        return out
+    _drop_partial_last_line(path)
+    for line in path.read_text(encoding="utf-8").splitlines():
+        try:
+            r = json.loads(line)
+        except ValueError:
+            continue
+        if isinstance(r, dict) and r.get("sampler") in STREAMS and isinstance(r.get("run"), int):
+            out[(r["sampler"], r["run"])] = r
+    return out
+
+
+def run_search(search_file: str | Path, out_dir: str | Path, *, workers: int | None = None,
+               scheduler: str | None = None, resume: bool = False,
+               progress: Callable[[int, int], Any] | None = None) -> dict:
+    """Run (or, with ``resume``, finish) a search; returns its summary. Raises
+    :class:`ConfigError` for bad input before any trial, :class:`SearchInterrupted` on
+    Ctrl-C."""
+    from fdd_harness.output.record import OutputError, check_out_dir, read_marker
+
+    if workers is not None and not 1 <= workers <= MAX_WORKERS:
+        raise ConfigError([f"--workers: {workers}: expected 1 to {MAX_WORKERS} processes"])
+    search = Search(search_file)
+    slots = 2 * search.spec.batch if scheduler else (workers or os.cpu_count() or 1)
+    try:
+        out = check_out_dir(out_dir, "search")
+    except OutputError as exc:
+        raise ConfigError(exc.errors) from None
+    marker = read_marker(out) if out.exists() else None
+    started = bool(marker) and (out / JOURNAL).exists()
+    if started and not resume:
+        raise ConfigError([f"{out}: holds a search: use --resume to finish it, or another "
+                           "--out"])
+    if started and marker.get("search_sha256") != search.sha256:
+        raise ConfigError([f"{out}: --resume: it holds another search (the spec or its base "
+                           f"differs from {search_file}: another seed, space, budget, "
+                           "objective or an edited file); use another --out"])
+    runner = executor(workers or os.cpu_count() or 1, scheduler)  # a bad address: exit 2
+    try:
+        if started:
+            base_value = marker.get("base_value")
+        else:
+            base_value = check_objective(search)  # a bad objective: exit 2 before any trial
+            if out.exists():
+                _clear_outputs(out)
+        out.mkdir(parents=True, exist_ok=True)
+        lock = _lock(out)  # one search at a time in a folder
+        try:
+            return _run(search, out, base_value, runner, slots, progress)
+        finally:
+            os.close(lock)
+    except BaseException:
+        runner.close(now=True)
+        raise
+
+
+def _run(search: Search, out: Path, base_value, runner, slots: int, progress) -> dict:
+    from fdd_harness.output.record import write_json, write_marker
+
+    spec = search.spec
+    (out / (JOURNAL + ".lock")).unlink(missing_ok=True)  # a killed search's journal lock
+    write_marker(out, "search", search_sha256=search.sha256, search_file=str(search.path),
+                 base_value=base_value)
+    streams = _Streams(search, out)
+    records = _read_records(out / TRIALS_JSONL)
+    cols = search.columns(_compared(search.base))
+    total = spec.trials * len(streams.studies)
+    t0 = time.perf_counter()
+    saved = initial = len(records)
+    bar = _bar(total, saved)
+    try:
+        with RecordLog(out, cols, jsonl=TRIALS_JSONL, csv_name=TRIALS_CSV,
+                       flatten=_flatten) as log:
+            def finish(rec: dict) -> None:
+                nonlocal saved
+                rec["value"] = value_of(spec.objective, rec)
+                records[(rec["sampler"], rec["run"])] = rec
+                log.add(rec)
+                saved += 1
+                bar.update(1)
+                if progress:
+                    progress(saved, total)
+
+            _loop(streams, spec, runner, records, finish, slots)
+    except KeyboardInterrupt:
+        raise SearchInterrupted(saved, total, out) from None
+    finally:
+        bar.close()
+    runner.close()
+    wall = time.perf_counter() - t0
+    ordered = [records[(s, n)] for s in STREAMS for n in range(spec.trials)
+               if (s, n) in records]
+    _write_table(out / TRIALS_CSV, ordered, cols)
+    summary = summarise(search, ordered, wall_s=wall, base_value=base_value,
+                        flown=saved - initial)
+    summary["worst"] = write_worst(search, ordered, out)
+    write_json(out / "summary.json", summary)
+    from fdd_harness.output.search_report import search_plots
+
+    search_plots(out)
+    return summary
+
+
+def _loop(streams: _Streams, spec: SearchSpec, runner, records: dict, finish, slots: int):
+    """Ask, run and tell until both streams hold ``trials`` told trials. The optimiser's
+    batch is told in trial order once all of it has run; baseline trials fill free slots."""
+    import optuna
+
+    running = optuna.trial.TrialState.RUNNING
+    inflight: dict[Any, tuple[str, int]] = {}
+    batch: list[int] = []  # the optimiser's trials asked and not yet told
+
+    # a search killed earlier: its asked, untold trials are run again (same values, same
+    # seeds) or, where their record was saved, told from it
+    for stream, study in streams.studies.items():
+        for t in study.trials:
+            if t.state != running:
+                continue
+            rec = records.get((stream, t.number))
+            if stream == "search":
+                batch.append(t.number)
+            if rec is not None:
+                if stream == "random":
+                    streams.tell(stream, t.number, rec["value"])
+                continue
+            task = streams.task(stream, t.number, t.params)
+            inflight[runner.submit(run_trial, task)] = (stream, t.number)
+
+    def study_len(stream: str) -> int:
+        return len(streams.studies[stream].trials) if stream in streams.studies else spec.trials
+
+    while True:
+        if not batch and study_len("search") < spec.trials:
+            for _ in range(min(spec.batch, spec.trials - study_len("search"))):
+                n = study_len("search")
+                streams.ask("search")
+                task = streams.task("search", n, streams.studies["search"].trials[n].params)
+                inflight[runner.submit(run_trial, task)] = ("search", n)
+                batch.append(n)
+        while len(inflight) < slots and study_len("random") < spec.trials:
+            n = study_len("random")
+            streams.ask("random")
+            task = streams.task("random", n, streams.studies["random"].trials[n].params)
+            inflight[runner.submit(run_trial, task)] = ("random", n)
+        if batch and all(("search", n) in records for n in batch):
+            for n in sorted(batch):
+                streams.tell("search", n, records[("search", n)]["value"])
+            batch = []
+            continue
+        if not inflight:
+            break
+        for fut, rec in runner.wait(inflight):
+            stream, n = inflight.pop(fut)
+            if rec is None:  # the worker died on it too often
+                rec = {**rows.failed_record({"run": n, "seed": None, "preset": None,
+                                             "values": {}}, "worker",
+                                            "worker process died on this trial"),
+                       "trial": n, "sampler": stream, "objective_raw": None}
+            finish(rec)
+            if stream == "random":
+                streams.tell(stream, n, rec["value"])
+
+
+def _compared(base: dict) -> list[str]:
+    return [c.get("name") for c in base.get("compare") or [] if isinstance(c, dict)]
+
+
+def _flatten(rec: dict) -> dict[str, Any]:
+    row = rows.flatten(rec)
+    row.pop("run", None)
+    row.update({"trial": rec["run"], "sampler": rec["sampler"], "value": rec.get("value")})
+    return row
+
+
+def _write_table(path: Path, records: list[dict], cols: list[str]) -> None:
+    import csv
+
+    from fdd_harness.output.record import atomic_write
+
+    def write(p: Path) -> None:
+        with p.open("w", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=cols, extrasaction="ignore")
+            w.writeheader()
+            for r in records:
+                w.writerow(_flatten(r))
+
+    atomic_write(path, write)
+
+
+def _clear_outputs(out: Path) -> None:
+    import shutil
+
+    for name in (TRIALS_CSV, TRIALS_JSONL, "summary.json", JOURNAL):
+        (out / name).unlink(missing_ok=True)
+    for sub in ("plots", "worst"):
+        shutil.rmtree(out / sub, ignore_errors=True)
+
+
+def _better(direction: str) -> Callable[[float, float], bool]:
+    return (lambda a, b: a > b) if direction == "maximize" else (lambda a, b: a < b)
+
+
+def best_so_far(values: list[float | None], direction: str) -> list[float | None]:
+    """The worst value found up to each trial (the objective's sense: its maximum for
+    ``maximize``); None until a trial has a value."""
+    better = _better(direction)
+    out: list[float | None] = []
+    best = None
+    for v in values:
+        if v is not None and (best is None or better(v, best)):
+            best = v
+        out.append(best)
+    return out
+
+
+def ranked(records: list[dict], direction: str) -> list[dict]:
+    """The trials with a value, worst first (ties: optimiser first, then trial order)."""
+    sign = -1.0 if direction == "maximize" else 1.0
+    have = [r for r in records if r.get("value") is not None]
+    return sorted(have, key=lambda r: (sign * r["value"], STREAMS.index(r["sampler"]),
+                                       r["run"]))
+
+
+def write_worst(search: Search, records: list[dict], out: Path) -> list[dict]:
+    """``worst/01.yaml``...: the ``keep`` worst trials as complete scenarios."""
+    import yaml
+
+    from fdd_harness.output.record import atomic_write
+
+    spec = search.spec
+    folder = out / "worst"
+    folder.mkdir(exist_ok=True)
+    listed = []
+    for k, rec in enumerate(ranked(records, spec.objective.direction)[: spec.keep], start=1):
+        data = search.scenario({**rec["values"]}, rec["seed"])
+        data["name"] = f"{spec.name}_worst_{k:02d}"
+        head = (f"# {spec.name}: worst flight {k} of the search {search.path} (seed "
+                f"{spec.seed}): {rec['sampler']} trial {rec['run']}, "
+                f"{spec.objective.direction} {spec.objective.path} = {rec['value']!r}\n"
+                f"# (status {rec['status']}). fdd-harness run this file to fly it again.\n")
+        text = head + yaml.safe_dump(data, sort_keys=False, default_flow_style=None)
+        path = folder / f"{k:02d}.yaml"
+        atomic_write(path, lambda p, text=text: p.write_text(text, encoding="utf-8"))
+        listed.append({"trial": rec["run"], "sampler": rec["sampler"], "value": rec["value"],
+                       "status": rec["status"], "scenario_file": f"worst/{k:02d}.yaml",
+                       "seed": rec["seed"], "values": rec["values"]})
+    return listed
+
+
+def summarise(search: Search, records: list[dict], *, wall_s: float,
+              base_value: float | None, flown: int) -> dict[str, Any]:
+    from fdd_harness.config import file_sha256
+    from fdd_harness.experiments.simulate import versions
+
+    spec = search.spec
+    direction = spec.objective.direction
+    better = _better(direction)
+    curves: dict[str, list] = {}
+    counts: dict[str, dict[str, int]] = {}
+    for stream in STREAMS:
+        recs = sorted((r for r in records if r["sampler"] == stream), key=lambda r: r["run"])
+        if stream == "random" and not spec.baseline:
+            continue
+        curves[stream] = best_so_far([r.get("value") for r in recs], direction)
+        counts[stream] = {s: sum(r["status"] == s for r in recs)
+                          for s in ("ok", "lost", "failed")}
+        counts[stream]["no_value"] = sum(r.get("value") is None for r in recs)
+    final = {s: (c[-1] if c else None) for s, c in curves.items()}
+    passed = None
+    if spec.baseline and final.get("random") is not None:
+        for n, v in enumerate(curves["search"]):
+            if v is not None and better(v, final["random"]):
+                passed = n
+                break
+    beats = (spec.baseline and final.get("search") is not None
+             and final.get("random") is not None and better(final["search"], final["random"]))
+    return {"search": spec.name, "search_file": str(search.path),
+            "search_sha256": search.sha256, "search_file_sha256": file_sha256(search.path),
+            "base_file": str(search.base_path), "base_sha256": file_sha256(search.base_path),
+            "seed": spec.seed, "sampler": spec.sampler, "batch": spec.batch,
+            "trials": spec.trials, "baseline": spec.baseline,
+            "objective": spec.objective.model_dump(exclude_none=True),
+            "space": {k: p.model_dump(by_alias=True, exclude_none=True)
+                      for k, p in spec.space.items()},
+            "base_value": base_value, "counts": counts,
+            "final_worst": final, "best_so_far": curves,
+            "passed_baseline_at_trial": passed, "beats_baseline": bool(beats),
+            "wall_s": round(wall_s, 2), "trials_flown_this_call": flown,
+            "trials_per_s": round(flown / wall_s, 4) if wall_s > 0 and flown else None,
+            "versions": versions()}
+
+
+def _bar(total: int, done: int):
+    from tqdm import tqdm
+
+    return tqdm(total=total, initial=done, unit="trial", disable=not sys.stderr.isatty(),
+                file=sys.stderr)

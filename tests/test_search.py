@@ -1,0 +1,220 @@
+"""Worst-case search: the spec's validation, the outputs, worst flights that replay to their
+value, and a killed search resumed to the trials an uninterrupted one gives."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import yaml
+
+from fdd_harness.config import ConfigError
+from fdd_harness.experiments.search import (
+    Objective,
+    Search,
+    best_so_far,
+    ranked,
+    run_search,
+    value_of,
+)
+
+ROOT = Path(__file__).resolve().parents[1]
+TIMING = ["wall_s"]
+
+
+def spec_file(tmp_path, **change):
+    base = {"name": "tiny", "duration_s": 25, "seed": 1,
+            "initial": {"airspeed_mps": 30, "altitude_m": 300},
+            "sensors": {"noise_std": {"velocity_mps": 0.02, "angle_deg": 0.02,
+                                      "rate_dps": 0.02}},
+            "faults": [{"surface": "aileron", "kind": "lock_in_place", "start_s": 12,
+                        "end_s": 25, "position_deg": 3}],
+            "fdd": {"preset": "robust"}, "report": {"skip_initial_s": 5, "clear_grace_s": 2}}
+    (tmp_path / "base.yaml").write_text(yaml.safe_dump(base))
+    spec = {"name": "tiny_search", "base": "base.yaml", "seed": 5, "trials": 5, "batch": 2,
+            "space": {"initial.airspeed_mps": {"uniform": [22, 50]},
+                      "faults.0.position_deg": {"uniform": [-4, 5]},
+                      "faults.0.kind": {"choice": ["lock_in_place"]},
+                      "seed": {"int": [0, 1000]}},
+            "objective": {"maximize": "faults.0.delay_s", "when_null": 13}, "keep": 3}
+    spec.update(change)
+    p = tmp_path / "search.yaml"
+    p.write_text(yaml.safe_dump(spec, sort_keys=False))
+    return p
+
+
+def table(out):
+    df = pd.read_csv(out / "trials.csv")
+    return df.drop(columns=[c for c in df.columns if c in TIMING or c.endswith("us_per_step")])
+
+
+def _cli(*args, timeout=300):
+    return subprocess.run([sys.executable, "-m", "fdd_harness", *map(str, args)],
+                          capture_output=True, text=True, timeout=timeout)
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("search")
+    f = spec_file(tmp)
+    return f, tmp / "out", run_search(f, tmp / "out", workers=2)
+
+
+def test_objective_values():
+    obj = Objective(maximize="faults.0.delay_s", when_null=40.0)
+    assert value_of(obj, {"status": "ok", "objective_raw": 1.5}) == 1.5
+    assert value_of(obj, {"status": "lost", "objective_raw": None}) == 40.0
+    assert value_of(obj, {"status": "ok", "objective_raw": True}) == 1.0
+    assert value_of(obj, {"status": "failed", "objective_raw": None}) is None
+    assert value_of(Objective(minimize="x", when_failed=-1.0),
+                    {"status": "failed"}) == -1.0
+    assert best_so_far([None, 2.0, 1.0, 3.0], "maximize") == [None, 2.0, 2.0, 3.0]
+    assert best_so_far([2.0, 1.0, 3.0], "minimize") == [2.0, 1.0, 1.0]
+    recs = [{"sampler": "random", "run": 0, "value": 5.0},
+            {"sampler": "search", "run": 1, "value": 5.0},
+            {"sampler": "search", "run": 0, "value": None},
+            {"sampler": "search", "run": 2, "value": 7.0}]
+    assert [(r["sampler"], r["run"]) for r in ranked(recs, "maximize")] == [
+        ("search", 2), ("search", 1), ("random", 0)]
+    with pytest.raises(ValueError):
+        Objective(maximize="a", minimize="b")
+
+
+@pytest.mark.slow
+def test_search_outputs(reference):
+    f, out, s = reference
+    df = pd.read_csv(out / "trials.csv")
+    assert list(df.columns[:6]) == ["trial", "sampler", "initial.airspeed_mps",
+                                    "faults.0.position_deg", "faults.0.kind", "seed"]
+    assert "value" in df.columns and "status" in df.columns and "f0_delay_s" in df.columns
+    assert len(df) == 10 and (df.groupby("sampler").size() == 5).all()
+    assert df["initial.airspeed_mps"].between(22, 50).all()
+    assert df["seed"].between(0, 1000).all()
+    assert df["status"].eq("ok").all()
+    # the objective is the summary's value at the path (when_null for a missed fault)
+    assert (df["value"] == df["f0_delay_s"].fillna(13)).all()
+    assert s["search_sha256"] and s["trials"] == 5 and s["sampler"] == "tpe"
+    for stream in ("search", "random"):
+        vals = df[df["sampler"] == stream].sort_values("trial")["value"].tolist()
+        assert s["best_so_far"][stream] == best_so_far(vals, "maximize")
+        assert s["final_worst"][stream] == max(vals)
+    lines = (out / "trials.jsonl").read_text().splitlines()
+    worst = ranked([json.loads(line) for line in lines], "maximize")
+    assert [w["value"] for w in s["worst"]] == [w["value"] for w in worst[:3]]
+    assert sorted(p.name for p in (out / "worst").iterdir()) == ["01.yaml", "02.yaml",
+                                                                "03.yaml"]
+    assert {p.name for p in (out / "plots").iterdir()} == {"convergence.png",
+                                                           "parameters.png"}
+    if s["passed_baseline_at_trial"] is not None:
+        n = s["passed_baseline_at_trial"]
+        assert s["best_so_far"]["search"][n] > s["final_worst"]["random"]
+
+
+@pytest.mark.slow
+def test_worst_flight_replays_to_its_value(reference, tmp_path):
+    f, out, s = reference
+    r = _cli("run", out / "worst" / "01.yaml", "--out", tmp_path / "run", "--no-plots")
+    assert r.returncode == 0, r.stderr
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    delay = summary["faults"][0]["delay_s"]
+    assert (13 if delay is None else delay) == s["worst"][0]["value"]
+    assert summary["seed"] == s["worst"][0]["seed"]
+
+
+@pytest.mark.slow
+def test_killed_search_resumes_to_the_same_trials(reference, tmp_path):
+    """SIGKILL mid-search, then --resume on another number of workers: the same trials,
+    values and seeds as the uninterrupted search."""
+    f, out, _ = reference
+    part = tmp_path / "part"
+    p = subprocess.Popen([sys.executable, "-m", "fdd_harness", "search", str(f), "--out",
+                          str(part), "--workers", "2"], start_new_session=True,
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.time() + 240
+        while time.time() < deadline:
+            jl = part / "trials.jsonl"
+            if jl.is_file() and len(jl.read_text().splitlines()) >= 3:
+                break
+            time.sleep(0.2)
+        else:
+            pytest.fail("the search saved no trials")
+    finally:
+        os.killpg(p.pid, signal.SIGKILL)
+        p.wait()
+    assert len((part / "trials.jsonl").read_text().splitlines()) < 10
+    r = _cli("search", f, "--out", part)  # without --resume: refused, nothing lost
+    assert r.returncode == 2 and "--resume" in r.stderr
+    run_search(f, part, workers=1, resume=True)
+    pd.testing.assert_frame_equal(table(part), table(out))
+    assert (part / "worst" / "01.yaml").read_text() == (out / "worst" / "01.yaml").read_text()
+
+
+@pytest.mark.slow
+def test_resume_refuses_another_spec(reference, tmp_path):
+    f, out, _ = reference
+    import shutil
+
+    shutil.copytree(out, tmp_path / "out")
+    g = spec_file(tmp_path, trials=6)
+    with pytest.raises(ConfigError, match="another search"):
+        run_search(g, tmp_path / "out", resume=True)
+
+
+@pytest.mark.slow
+def test_ctrl_c_stops_a_search_with_exit_130(tmp_path):
+    f = spec_file(tmp_path, trials=20)
+    p = subprocess.Popen([sys.executable, "-m", "fdd_harness", "search", str(f), "--out",
+                          str(tmp_path / "out"), "--workers", "2"], start_new_session=True,
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    deadline = time.time() + 240
+    jl = tmp_path / "out" / "trials.jsonl"
+    while time.time() < deadline and not (jl.is_file() and jl.read_text().strip()):
+        time.sleep(0.2)
+    os.killpg(p.pid, signal.SIGINT)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == 130, err
+    assert "interrupted" in err and "--resume" in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize("change,expect", [
+    ({"space": {}}, "space"),
+    ({"space": {"initial.airspeed_mps": {"uniform": [22, 500]}}}, "space.initial.airspeed_mps"),
+    ({"space": {"faults.3.start_s": {"uniform": [1, 2]}}}, "space.faults.3.start_s"),
+    ({"space": {"seed": {"uniform": [1, 2]}}}, "space.seed"),
+    ({"space": {"initial.airspeed_mps": {"gauss": [1, 2]}}}, "gauss"),
+    ({"sampler": "annealing"}, "sampler"),
+    ({"trials": 0}, "trials"),
+    ({"budget": 4}, "budget"),
+    ({"objective": {"maximize": "x", "minimize": "y"}}, "objective"),
+    ({"base": "missing.yaml"}, "no such scenario file"),
+])
+def test_bad_specs_exit_2_before_any_trial(tmp_path, change, expect):
+    f = spec_file(tmp_path, **change)
+    r = _cli("search", f, "--out", tmp_path / "out")
+    assert r.returncode == 2, r.stderr
+    assert expect in r.stderr and str(f) in r.stderr and "Traceback" not in r.stderr
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.slow
+def test_an_objective_path_no_summary_has_exits_2(tmp_path):
+    f = spec_file(tmp_path, objective={"maximize": "faults.0.dellay_s"})
+    r = _cli("search", f, "--out", tmp_path / "out")
+    assert r.returncode == 2 and "objective.maximize" in r.stderr and "dellay" in r.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_shipped_searches_validate():
+    names = sorted(p.name for p in (ROOT / "scenarios" / "search").glob("*.yaml"))
+    assert {"false_alarms_fault_free.yaml", "slowest_detection.yaml",
+            "lost_with_reconfiguration.yaml"} <= set(names)
+    for name in names:
+        s = Search(ROOT / "scenarios" / "search" / name)
+        assert s.spec.trials >= 20 and s.spec.baseline

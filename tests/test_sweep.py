@@ -279,8 +279,9 @@ def test_lost_aircraft_count_for_what_they_flew(tmp_path):
     # and what they flew: the ok runs their 15 s after the skip, the lost ones less
     assert s["flown_h"] == pytest.approx(df["flown_s"].sum() / 3600)
     assert (df.loc[gone.index, "flown_s"] < 14.0).all()
+    # values drawn at random (a choice): each score against each value, as points
     assert {p.name for p in (tmp_path / "out" / "plots").iterdir()} == {
-        "rms_capacity.png", "delays.png", "confusion.png"}
+        "parameters.png", "delays.png", "confusion.png"}
 
 
 def test_a_sweep_whose_runs_all_fail_still_reports(tmp_path):

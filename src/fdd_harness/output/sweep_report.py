@@ -67,31 +67,34 @@ def sweep_plots(out_dir: str | Path) -> list[Path]:
     plots = out_dir / "plots"
     written = []
 
-    fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
-    for surf in MODE_SURFACES:
-        pts = sorted((float(r[xkey]), f.get("estimate_rms_deg"), f.get("capacity_db"))
-                     for r in runs for f in r["faults"]
-                     if SURFACE_MODE[f["surface"]] == surf and r.get(xkey) is not None)
-        if pts:
-            x = [p[0] for p in pts]
-            a1.plot(x, [np.nan if p[1] is None else p[1] for p in pts], "o-", ms=3,
-                    color=COLORS[surf], label=surf)
-            a2.plot(x, [np.nan if p[2] is None else p[2] for p in pts], "o-", ms=3,
-                    color=COLORS[surf], label=surf)
-    a2.axhline(summary["capacity_threshold_db"], color="k", ls="--", lw=1,
-               label=f"threshold {summary['capacity_threshold_db']:g} dB")
-    a1.set_ylabel("estimate RMS (deg)")
-    a2.set_ylabel("capacity factor (dB)")
-    a2.set_xlabel(xlabel)
-    a1.set_title(_title(summary, "surface estimate accuracy"), fontsize=9)
-    if not runs:
-        a1.text(0.5, 0.5, "no ok runs", transform=a1.transAxes, ha="center")
-    for a in (a1, a2):
-        a.grid(alpha=0.3)
-        if a.get_legend_handles_labels()[0]:
-            a.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    save_figure(fig, plots / "rms_capacity.png")
-    written.append(plots / "rms_capacity.png")
+    if ramp:  # values ramped in run order: scores along the ramp, as the paper's Fig. 8-9
+        fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
+        for surf in MODE_SURFACES:
+            pts = sorted((float(r[xkey]), f.get("estimate_rms_deg"), f.get("capacity_db"))
+                         for r in runs for f in r["faults"]
+                         if SURFACE_MODE[f["surface"]] == surf and r.get(xkey) is not None)
+            if pts:
+                x = [p[0] for p in pts]
+                a1.plot(x, [np.nan if p[1] is None else p[1] for p in pts], "o-", ms=3,
+                        color=COLORS[surf], label=surf)
+                a2.plot(x, [np.nan if p[2] is None else p[2] for p in pts], "o-", ms=3,
+                        color=COLORS[surf], label=surf)
+        a2.axhline(summary["capacity_threshold_db"], color="k", ls="--", lw=1,
+                   label=f"threshold {summary['capacity_threshold_db']:g} dB")
+        a1.set_ylabel("estimate RMS (deg)")
+        a2.set_ylabel("capacity factor (dB)")
+        a2.set_xlabel(xlabel)
+        a1.set_title(_title(summary, "surface estimate accuracy"), fontsize=9)
+        if not runs:
+            a1.text(0.5, 0.5, "no ok runs", transform=a1.transAxes, ha="center")
+        for a in (a1, a2):
+            a.grid(alpha=0.3)
+            if a.get_legend_handles_labels()[0]:
+                a.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+        save_figure(fig, plots / "rms_capacity.png")
+        written.append(plots / "rms_capacity.png")
+    else:  # values drawn at random: each score against each varied value, as points
+        written.append(_parameters(summary, records, runs, plots / "parameters.png"))
 
     fig, ax = plt.subplots(figsize=(8, 4.2))
     delays = {s: [f["detection_delay_s"] for r in runs for f in r["faults"]
@@ -140,6 +143,23 @@ def sweep_plots(out_dir: str | Path) -> list[Path]:
     if summary.get("tradeoff"):
         written.append(_tradeoff(summary, plots / "tradeoff.png"))
     return written
+
+
+def _parameters(summary: dict, records: list[dict], runs: list[dict], path: Path) -> Path:
+    from fdd_harness.output.search_report import parameter_figure
+
+    keys = [k for k in (records[0].get("values") or {}) if k != "seed"] if records else []
+    points = []
+    for r in runs:
+        f0 = (r.get("faults") or [{}])[0]
+        points.append({**{k: r.get(k) for k in keys},
+                       "false_alarm_count": r.get("false_alarm_count"),
+                       "f0 detection_delay_s": f0.get("detection_delay_s"),
+                       "f0 estimate_rms_deg": f0.get("estimate_rms_deg")})
+    scores = ["false_alarm_count"] + [s for s in ("f0 detection_delay_s", "f0 estimate_rms_deg")
+                                      if any(p[s] is not None for p in points)]
+    return parameter_figure(points, keys, scores, path,
+                            _title(summary, "each score against each varied value"))
 
 
 #: The comparison figure's panels: (table key, axis label, scale).

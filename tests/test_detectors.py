@@ -40,6 +40,8 @@ def robust(method: str = "mmae_ukf", **kw):
             "turbulence_q_rate_per_m": 0.0}
     if "declare_offset_per_mps" in get(method).settings.model_fields:
         base["declare_offset_per_mps"] = 0.0
+    if "confirm_samples_per_mps" in get(method).settings.model_fields:
+        base["confirm_samples_per_mps"] = 0.0
     return settings_for(method, **{**base, **kw})
 
 
@@ -177,8 +179,8 @@ def test_imm_mixing_equals_filterpy_imm_estimator_on_a_linear_two_mode_system():
             maha = float(r @ np.linalg.solve(S, r))
             logp[j] = math.log(cbar[j]) - 0.5 * (maha + math.log(np.linalg.det(S))
                                                  + math.log(2 * math.pi))
-        chain = kernels.Chain(mu, hist, run, True, 0.0, 2.0, 0.9, 1, 0.0, np.zeros(2))
-        kernels.chain_step(k, logp, chain, np.zeros(2), np.zeros(2), np.ones(2))
+        chain = kernels.Chain(mu, hist, run, True, 0.0, 2.0, 0.9, 1, 0.0, 0.0, np.zeros(2))
+        kernels.chain_step(k, logp, chain, np.zeros(2), np.zeros(2), np.ones(2), 0.0)
         ref.predict()
         ref.update(z)
         np.testing.assert_allclose(mu, ref.mu, rtol=0, atol=1e-9)
@@ -187,6 +189,36 @@ def test_imm_mixing_equals_filterpy_imm_estimator_on_a_linear_two_mode_system():
             np.testing.assert_allclose(P[j], ref.filters[j].P, rtol=0, atol=1e-9)
         mu_after.append(mu[1] if k >= 40 else 0.0)
     assert max(mu_after) > 0.9  # the second mode took over after the switch
+
+
+def test_confirmation_lengthens_with_the_turbulence_intensity():
+    """confirm_samples + floor(confirm_samples_per_mps x turbulence) samples in a row: the
+    kernel's chain and the numpy reference's confirm agree, sample by sample."""
+    from fdd_harness.estimation import classifier as clf
+
+    turb = np.r_[np.zeros(40), np.full(60, 0.5), np.full(60, 0.26), np.zeros(40)]
+    p, hist = np.empty(3), np.zeros((20, 3))
+    run = np.zeros(2, dtype=np.int64)
+    kernels.chain_start(0.001, p, hist, np.zeros(3), np.zeros(3))
+    declared, decided = [], []
+    for k in range(1, len(turb) + 1):
+        fault = 30 <= k < 60 or 75 <= k < 200
+        logp = np.log(np.array([1.0, 1e-9, 1e-9] if not fault else [1e-9, 1.0, 1e-9]))
+        chain = kernels.Chain(p, hist, run, True, 0.001, 14.0, 0.95, 10, 40.0, 0.0,
+                              np.zeros(2))
+        dec = np.zeros(3)
+        declared.append(kernels.chain_step(k, logp, chain, np.zeros(3), dec,
+                                           np.ones(3), turb[k - 1]))
+        decided.append(dec.copy())
+    need = 10 + np.floor(40.0 * turb).astype(np.int64)
+    np.testing.assert_array_equal(declared, clf.confirm(np.array(decided), 0.95, need))
+    above = np.array([d[1] > 0.95 for d in decided])
+    runlen = np.zeros(len(above), dtype=np.int64)
+    for k, a in enumerate(above):
+        runlen[k] = (runlen[k - 1] + 1 if k else 1) if a else 0
+    np.testing.assert_array_equal(declared, np.where(above & (runlen >= need), 1, 0))
+    # in turbulence the run must last longer than in still air: fewer samples declared
+    assert np.sum(declared) < np.sum(above & (runlen >= 10))
 
 
 def test_imm_without_switching_is_the_mmae_bank():
@@ -388,9 +420,10 @@ def test_the_gate_holds_back_a_declaration_and_ends_a_standing_one():
         out = []
         for k, g in enumerate(gates, start=1):
             logp = np.log(np.array([1e-6, 1.0, 1e-6])) + np.log(p)
-            chain = kernels.Chain(p, hist, run, True, 0.001, 14.0, 0.95, 10, 0.0, np.zeros(2))
+            chain = kernels.Chain(p, hist, run, True, 0.001, 14.0, 0.95, 10, 0.0, 0.0,
+                                  np.zeros(2))
             out.append(kernels.chain_step(k, logp, chain, np.zeros(3), np.zeros(3),
-                                          np.array([1.0, g, 1.0])))
+                                          np.array([1.0, g, 1.0]), 0.0))
         return np.array(out)
 
     assert (chain([0.0] * 60) == 0).all()

@@ -34,7 +34,7 @@ from fdd_harness.detectors.mmae import (
 )
 from fdd_harness.detectors.registry import register
 from fdd_harness.detectors.settings import BankSettings
-from fdd_harness.estimation.inputs import I_AILERON, I_ELEVATOR
+from fdd_harness.estimation.inputs import I_AILERON, I_ELEVATOR, I_TURBULENCE
 from fdd_harness.estimation.kernels import (
     NMAX,
     chain_step,
@@ -178,7 +178,8 @@ def imm_chunk(k0, k1, base, meas, inputs, model, bank, chain, out, T, cross_feed
                 return k
             keep_filter(f, i, n, x, s.ll, math.log(cbar[f]), chain.use_alpha_term, out, logp)
         offset_gate(kinds, x, u, chain.gate_min_rad, chain.gate_per_mps_rad, gate)
-        out.declared[i] = chain_step(k, logp, chain, out.filtered[i], out.decided[i], gate)
+        out.declared[i] = chain_step(k, logp, chain, out.filtered[i], out.decided[i], gate,
+                                     u[I_TURBULENCE])
         out.raw[i] = p
         fuse_row(out.filtered, out.states, i, out.fused)
     return 0

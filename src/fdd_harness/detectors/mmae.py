@@ -34,7 +34,7 @@ from fdd_harness.detectors.base import (
 )
 from fdd_harness.detectors.registry import register
 from fdd_harness.detectors.settings import BankSettings, FilterSettings
-from fdd_harness.estimation.inputs import I_AILERON, I_ELEVATOR
+from fdd_harness.estimation.inputs import I_AILERON, I_ELEVATOR, I_TURBULENCE
 from fdd_harness.estimation.kernels import (
     KIND_DIMS,
     MODE_KIND,
@@ -192,7 +192,8 @@ def mmae_chunk(k0, k1, base, meas, inputs, model, bank, chain, out, use_ekf,
             keep_filter(f, i, n, x, s.ll, math.log(chain.p[f]), chain.use_alpha_term, out,
                         logp)
         offset_gate(kinds, x, u, chain.gate_min_rad, chain.gate_per_mps_rad, gate)
-        out.declared[i] = chain_step(k, logp, chain, out.filtered[i], out.decided[i], gate)
+        out.declared[i] = chain_step(k, logp, chain, out.filtered[i], out.decided[i], gate,
+                                     u[I_TURBULENCE])
         out.raw[i] = chain.p
         fuse_row(out.filtered, out.states, i, out.fused)
     return 0
@@ -273,6 +274,7 @@ class BankRunner(CompiledRunner):
                 Filters(self.x, self.P, self.Q, self.R, self.kinds, *self.weights),
                 Chain(self.p, self.hist, self.run, cfg.use_alpha_term, cfg.probability_floor,
                       cfg.ratio_threshold, cfg.confirm_probability, cfg.confirm_samples,
+                      cfg.confirm_samples_per_mps,
                       *self.gate),
                 BankOut(**out))
 

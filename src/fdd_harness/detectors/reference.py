@@ -121,6 +121,8 @@ def run_reference(meas: np.ndarray, cmd: np.ndarray, params: np.ndarray, dt_s: f
     dec[:last] = clf.decide(filt[:last], cfg.ratio_threshold,
                             gate_open(states[:, :last], kinds, cmd[:last], cfg))
     dec[0] = np.eye(nf)[0]
-    declared[:last] = clf.confirm(dec[:last], cfg.confirm_probability, cfg.confirm_samples)
+    need = cfg.confirm_samples + np.floor(cfg.confirm_samples_per_mps
+                                          * cmd[:last, I_TURBULENCE]).astype(np.int64)
+    declared[:last] = clf.confirm(dec[:last], cfg.confirm_probability, need)
     return BankResult(states, raw, filt, dec, declared, repairs, maha, failed,
                       tuple(cfg.modes))

@@ -267,12 +267,16 @@ class FilterSettings(DetectorSettings):
 
 #: The classifier fields of each preset: ``paper`` drops alpha_i and feeds each fault filter
 #: the other's latest estimate, with no declaration gate; ``robust`` keeps the full Gaussian
-#: likelihood, feeds the command, and gates declarations on the estimated surface offset.
+#: likelihood, feeds the command, gates declarations on the estimated surface offset, and
+#: asks a longer confirmation in turbulence (docs/estimator.md, "Confirmation in
+#: turbulence"; chosen on the envelope tuning sweeps, judged on the held-out ones).
 BANK_PRESETS: dict[str, dict[str, Any]] = {
     "paper": {**FILTER_PRESETS["paper"], "use_alpha_term": False, "cross_feed": "estimate",
-              "declare_min_offset_deg": 0.0, "declare_offset_per_mps": [0.0, 0.0]},
+              "declare_min_offset_deg": 0.0, "declare_offset_per_mps": [0.0, 0.0],
+              "confirm_samples_per_mps": 0.0},
     "robust": {**FILTER_PRESETS["robust"], "use_alpha_term": True, "cross_feed": "command",
-               "declare_min_offset_deg": 1.0, "declare_offset_per_mps": [4.0, 4.0]},
+               "declare_min_offset_deg": 1.0, "declare_offset_per_mps": [4.0, 4.0],
+               "confirm_samples_per_mps": 40.0},
 }
 
 
@@ -299,6 +303,9 @@ class BankSettings(FilterSettings):
                                        "decided probability to exceed")
     confirm_samples: int = Field(10, ge=1, le=MAX_WINDOW_SAMPLES, description="confirmation: "
                                  "samples in a row")
+    confirm_samples_per_mps: float = Field(0.0, ge=0, le=MAX_WINDOW_SAMPLES, description=
+                                           "... plus these samples per m/s of turbulence "
+                                           "intensity (rounded down)")
     declare_min_offset_deg: float = Field(0.0, ge=0, le=30, description="a fault mode is "
                                           "declared only while its surface estimate is this "
                                           "far from the modelled position")
@@ -326,4 +333,5 @@ class BankSettings(FilterSettings):
     @property
     def judges_turbulence(self) -> bool:
         """Also for the gate's widening."""
-        return super().judges_turbulence or any(v > 0 for v in self.declare_offset_per_mps)
+        return (super().judges_turbulence or any(v > 0 for v in self.declare_offset_per_mps)
+                or self.confirm_samples_per_mps > 0)

@@ -87,10 +87,12 @@ def decide(filtered: np.ndarray, ratio_threshold: float,
     return out
 
 
-def confirm(decided: np.ndarray, probability: float, samples: int) -> np.ndarray:
+def confirm(decided: np.ndarray, probability: float, samples) -> np.ndarray:
     """Declared mode per step: fault j once its decided probability has exceeded
-    ``probability`` for ``samples`` consecutive steps (paper's Remark 1), else 0."""
+    ``probability`` for ``samples`` consecutive steps (paper's Remark 1), else 0.
+    ``samples``: one number, or one per step (the run needed at that step)."""
     declared = np.zeros(len(decided), dtype=np.int64)
+    need = np.broadcast_to(np.asarray(samples, dtype=np.int64), (len(decided),))
     mode, run = 0, 0
     for k, row in enumerate(decided):
         above = [f for f in range(1, decided.shape[1]) if row[f] > probability]
@@ -101,5 +103,5 @@ def confirm(decided: np.ndarray, probability: float, samples: int) -> np.ndarray
             mode, run = cur, 1
         else:
             mode, run = 0, 0
-        declared[k] = mode if run >= samples else 0
+        declared[k] = mode if run >= need[k] else 0
     return declared

@@ -260,8 +260,8 @@ class InputsState:
         self.adaptive = cfg.judges_turbulence
         self.use_air = bool(cfg.air_relative)
         if (self.use_air or self.adaptive) and n_meas_cols <= _BE:
-            raise ValueError("air_relative, adaptive process noise and the gate's widening "
-                             "need the measured "
+            raise ValueError("air_relative, adaptive process noise, the gate's widening "
+                             "and the confirmation's lengthening need the measured "
                              f"airspeed, alpha and beta (meas columns {_VA}-{_BE}); got "
                              f"{n_meas_cols} columns")
         a = max(1, int(round(cfg.air_smooth_s / dt_s)))
@@ -304,7 +304,8 @@ def model_inputs(meas: np.ndarray, cmd: np.ndarray, cfg: InputSettings,
     (through the actuator model when ``cfg.actuator_tau_s`` > 0); with ``cfg.air_relative``
     the wind in body axes inferred from the previous sample's measurements (what is known
     when the step is predicted), averaged over ``air_smooth_s``; when the turbulence is
-    judged (adaptive process noise or the gate's widening), its intensity and the extra
+    judged (adaptive process noise, the gate's widening or the confirmation's lengthening),
+    its intensity and the extra
     variance of the velocities and of each rate: :func:`turbulence_intensity` of the
     previous sample's :func:`level_wind` states it."""
     meas = np.ascontiguousarray(meas, dtype=np.float64)

@@ -109,6 +109,7 @@ class Chain(NamedTuple):
     ratio_threshold: float
     confirm_p: float
     confirm_n: int
+    confirm_per_mps: float
     gate_min_rad: float
     gate_per_mps_rad: np.ndarray
 
@@ -512,14 +513,16 @@ def offset_gate(kinds, x, u, min_offset, per_mps, gate):
 
 
 @numba.njit(cache=True)
-def chain_step(k, logp, chain, filt_k, dec_k, gate):
+def chain_step(k, logp, chain, filt_k, dec_k, gate, turbulence_mps):
     """One sample of the classifier chain (a :class:`Chain`) over K modes (docs/method.md
     sections 3-5): ``logp`` (log prior + log likelihood per mode) normalised into
     ``chain.p`` with the floor; the moving average over the ``chain.hist`` window (fewer
     samples at the start) into ``filt_k``; Zhang and Li's ratio decision into ``dec_k``
     (ties go to the lowest index: no fault first), a fault mode only while its ``gate``
-    (:func:`offset_gate`) is open; the confirmation run ``chain.run = [mode, length]``.
-    Returns the declared mode."""
+    (:func:`offset_gate`) is open; the confirmation run ``chain.run = [mode, length]``,
+    which must last ``chain.confirm_n`` samples plus ``chain.confirm_per_mps`` per m/s of
+    the turbulence intensity ``turbulence_mps`` (whole samples, rounded down). Returns the
+    declared mode."""
     p, hist, floor = chain.p, chain.hist, chain.floor
     nm = p.shape[0]
     window = hist.shape[0]
@@ -561,7 +564,8 @@ def chain_step(k, logp, chain, filt_k, dec_k, gate):
     for f in range(1, nm):
         if dec_k[f] > chain.confirm_p:
             cur = f
-    return confirm_step(cur, chain.run, chain.confirm_n)
+    need = chain.confirm_n + int(math.floor(chain.confirm_per_mps * turbulence_mps))
+    return confirm_step(cur, chain.run, need)
 
 
 @numba.njit(cache=True)

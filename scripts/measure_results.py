@@ -106,11 +106,14 @@ class Ctx:
         return value
 
     def sweep(self, section: str, name: str, preset: str | None = None,
-              spec_file: Path | None = None) -> tuple[dict, list[dict], Path]:
-        """A shipped sweep (with its base's preset replaced when ``preset`` is given), run
-        into this section's cache, resumed when an earlier call was interrupted. Returns
-        its summary, its scored runs and its folder."""
+              spec_file: Path | None = None, fdd: dict | None = None,
+              label: str | None = None) -> tuple[dict, list[dict], Path]:
+        """A shipped sweep (with its base's preset replaced when ``preset`` is given, and
+        the settings ``fdd`` set in its base's ``fdd`` section, keyed ``label``), run into
+        this section's cache, resumed when an earlier call was interrupted. Returns its
+        summary, its scored runs and its folder."""
         key = name if preset is None else f"{name}-{preset}"
+        key = key if label is None else f"{key}-{label}"
         out = self.folder(section, key)
         stamp_file = out.parent / f"{key}.stamp.json"
         if out.exists() and not self._fresh(stamp_file):
@@ -123,12 +126,43 @@ class Ctx:
         with tempfile.TemporaryDirectory() as tmp:
             if preset is not None:
                 path = _sweep_with_preset(path, preset, Path(tmp))
+            if fdd:
+                path = _with_base_fdd(path, fdd, Path(tmp))
             print(f"  sweep {key} -> {out}", file=sys.stderr, flush=True)
             try:
                 summary = run_sweep(path, out, resume=out.exists())
             except SweepInterrupted:
                 raise KeyboardInterrupt from None
         return summary, scored_runs(read_records(out / "runs.jsonl")), out
+
+    def search(self, section: str, name: str, fdd: dict | None = None,
+               label: str | None = None) -> tuple[dict, Path]:
+        """A shipped search (its base's ``fdd`` section given the settings ``fdd``, keyed
+        ``label``) run into this section's cache, resumed when interrupted. Returns its
+        summary and folder."""
+        from fdd_harness.experiments.search import SearchInterrupted, run_search
+
+        key = name if label is None else f"{name}-{label}"
+        out = self.folder(section, key)
+        stamp_file = out.parent / f"{key}.stamp.json"
+        if out.exists() and not self._fresh(stamp_file):
+            shutil.rmtree(out)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        if not stamp_file.exists() or not out.exists():
+            stamp_file.write_text(json.dumps(self.stamp))
+            self.commits.add(self.stamp["commit"])
+        path = ROOT / "scenarios" / "search" / f"{name}.yaml"
+        # the spec is copied beside a copy of its base in the cache (not a temporary
+        # folder): a resumed search must find the same files, the same hash
+        spec_dir = out.parent / f"{key}.spec"
+        spec_dir.mkdir(exist_ok=True)
+        path = _with_base_fdd(path, fdd or {}, spec_dir)
+        print(f"  search {key} -> {out}", file=sys.stderr, flush=True)
+        try:
+            summary = run_search(path, out, resume=(out / "journal.log").exists())
+        except SearchInterrupted:
+            raise KeyboardInterrupt from None
+        return summary, out
 
     def folder(self, section: str, key: str) -> Path:
         return self.cache / section / key
@@ -142,6 +176,22 @@ def _with_preset(data: dict, preset: str) -> dict:
     fdd["preset"] = preset
     data["fdd"] = fdd
     return data
+
+
+def _with_base_fdd(path: Path, fdd: dict, tmp: Path) -> Path:
+    """A copy of a sweep or search file in ``tmp`` whose base (also copied there, with its
+    file paths made absolute) has ``fdd`` set in its ``fdd`` section."""
+    from fdd_harness.experiments.scenario import resolve_files
+
+    spec = yaml.safe_load(path.read_text())
+    base_path = (path.parent / spec["base"]).resolve()
+    base = resolve_files(yaml.safe_load(base_path.read_text()), base_path.parent)
+    base["fdd"] = {**(base.get("fdd") or {}), **fdd}
+    (tmp / "base.yaml").write_text(yaml.safe_dump(base, sort_keys=False))
+    spec["base"] = "base.yaml"
+    f = tmp / path.name
+    f.write_text(yaml.safe_dump(spec, sort_keys=False))
+    return f
 
 
 def _sweep_with_preset(path: Path, preset: str, tmp: Path) -> Path:
@@ -391,6 +441,135 @@ def reconfiguration(ctx: Ctx) -> str:
                   rows)
 
 
+#: The robust preset as it stood before the hardening of the worst-case-search issue (commit
+#: ccfca9a): the settings that reproduce it exactly on today's code (the "before" column).
+BEFORE_HARDENING = {"confirm_samples_per_mps": 0.0}
+#: The envelope sweeps: the tuning pair (the hardening was chosen on these) and the
+#: held-out pair (other seeds; never used to choose anything).
+ENVELOPE = {"tuning": ("envelope_fault_free", "envelope_faults"),
+            "held out": ("envelope_fault_free_holdout", "envelope_faults_holdout")}
+AILERONS = ("aileron", "right_aileron", "left_aileron")
+
+
+def _severity(r: dict) -> str:
+    v = r.get("environment.turbulence.severity", "unset")
+    if v == "unset":
+        v = r.get("environment.turbulence")
+        v = None if v in (None, "None", "") else (v.get("severity") if isinstance(v, dict)
+                                                  else _label_turbulence(v))
+    return v or "still air"
+
+
+def envelope(ctx: Ctx) -> str:
+    from fdd_harness.scoring import score_sweep
+
+    rows = []
+    for split, (free, faulty) in ENVELOPE.items():
+        res = {}
+        for label, fdd in (("before", BEFORE_HARDENING), ("after", None)):
+            _, ff, _ = ctx.sweep("envelope", free, fdd=fdd, label=label if fdd else None)
+            _, fr, _ = ctx.sweep("envelope", faulty, fdd=fdd, label=label if fdd else None)
+            res[label] = (ff, fr)
+
+        def fa(runs, sev):
+            s = score_sweep([r for r in runs if _severity(r) == sev])
+            return s["false_alarms_per_hour"], s["false_alarm_count"], s["flown_h"]
+
+        def delay(runs, sev):
+            sel = [r for r in runs if sev is None or _severity(r) == sev]
+            st = score_sweep(sel)["surfaces"].get("all") if sel else None
+            return st and st["delay_s"] and st["delay_s"]["p95"], st
+
+        def lost(runs, surfaces):
+            sel = [r for r in runs if r["faults"] and r["faults"][0]["surface"] in surfaces]
+            return sum(r["status"] == "lost" for r in sel), len(sel)
+
+        def cell(fn, *a, res=res):
+            return [fn(res[k][0 if fn is fa else 1], *a) for k in ("before", "after")]
+
+        for sev, target in (("light", "at most 0.5"), ("moderate", "at most 1")):
+            b, a = cell(fa, sev)
+            rows.append([split, f"fault-free false alarms per flown hour, {sev} turbulence",
+                         target, f"{b[0]:.1f} ({b[1]} in {b[2]:.1f} h)",
+                         f"{a[0]:.1f} ({a[1]} in {a[2]:.1f} h)"])
+        for sev, target in (("still air", "at most 0.5"), ("light", "at most 1"),
+                            ("moderate", "at most 2")):
+            b, a = cell(delay, sev)
+            rows.append([split, f"delay p95 (s), {sev}", target,
+                         "-" if b[1] is None else f"{_f(b[0])} ({b[1]['faults']} faults, "
+                         f"{_pct(b[1]['detection_rate'])} detected)",
+                         "-" if a[1] is None else f"{_f(a[0])} ({a[1]['faults']} faults, "
+                         f"{_pct(a[1]['detection_rate'])} detected)"])
+        for what, surfaces, target in (("aileron", AILERONS, "0"),
+                                       ("elevator", ("elevator",), "half of before")):
+            b, a = cell(lost, surfaces)
+            rows.append([split, f"aircraft lost with reconfiguration, single {what} faults",
+                         target, f"{b[0]} of {b[1]}", f"{a[0]} of {a[1]}"])
+        b = score_sweep(res["before"][1])
+        a = score_sweep(res["after"][1])
+        rows.append([split, "false alarms per flown hour in the fault sweep (before onsets, "
+                     "after clears)", "-", f"{b['false_alarms_per_hour']:.1f}",
+                     f"{a['false_alarms_per_hour']:.1f}"])
+    return _table(["flights", "measure", "target", "before (robust of ccfca9a)",
+                   "after (robust today)"], rows)
+
+
+SEARCHES = ("false_alarms_fault_free", "slowest_detection", "lost_with_reconfiguration")
+
+
+def _short(values: dict) -> str:
+    keep = []
+    for k, v in values.items():
+        name = k.split(".")[-1] if not k.startswith("faults") else k
+        if isinstance(v, float):
+            keep.append(f"{name} {v:.3g}")
+        elif isinstance(v, list) and v and isinstance(v[0], dict):
+            f = v[0]
+            size = f.get("position_deg", f.get("amplitude_deg", ""))
+            keep.append(f"{f.get('surface')} {f.get('kind')} {size}".strip())
+        else:
+            keep.append(f"{name} {v}")
+    return "; ".join(keep)
+
+
+def search(ctx: Ctx) -> str:
+    rows, worst = [], []
+    for name in SEARCHES:
+        out = {}
+        for label, fdd in (("before", BEFORE_HARDENING), ("after", None)):
+            s, folder = ctx.search("search", name, fdd=fdd, label=label if fdd else None)
+            out[label] = s
+            if label == "after" and name == SEARCHES[0]:
+                img = ROOT / "docs" / "images" / "search_convergence.png"
+                shutil.copyfile(folder / "plots" / "convergence.png", img)
+        for label in ("before", "after"):
+            s = out[label]
+            obj = s["objective"]
+            direction = "maximize" if "maximize" in obj else "minimize"
+            passed = s["passed_baseline_at_trial"]
+            c = s["counts"]["search"]
+            rows.append([f"`{name}`", label, f"{direction} {obj[direction]}",
+                         s["trials"], _f(s["final_worst"]["search"]),
+                         _f(s["final_worst"]["random"]),
+                         "never" if passed is None else f"trial {passed + 1}",
+                         f"{c['ok']} / {c['lost']} / {c['failed']}",
+                         _f(s["trials_per_s"], "{:.2f}")])
+            if s["worst"]:
+                w = s["worst"][0]
+                worst.append([f"`{name}`", label, _f(w["value"]),
+                              f"{w['sampler']} {w['trial']}", w["status"],
+                              _short(w["values"]) + f"; seed {w['seed']}"])
+    return "\n\n".join([
+        _table(["search", "preset", "objective", "trials (each)", "optimiser's worst",
+                "random's worst (same budget)", "optimiser passes random's final worst",
+                "optimiser's trials ok / lost / failed", "trials per s"], rows),
+        "The worst flight each search found (`fdd-harness run DIR/worst/01.yaml` flies it "
+        "again to the same value):",
+        _table(["search", "preset", "value", "found by (trial)", "status", "the flight"],
+               worst),
+        "![convergence](images/search_convergence.png)"])
+
+
 ALFA_DIR = ROOT.parent / "shared" / "data" / "alfa"
 ALFA_TYPES = (("rudder_hard_over", "rudder hard-over"),
               ("rudder_stuck", "rudder stuck at neutral (with the left aileron)"),
@@ -492,7 +671,7 @@ def alfa(ctx: Ctx) -> str:
     return "\n\n".join(out)
 
 
-BENCHMARKS = ("bank", "detectors", "online", "plant", "loop")
+BENCHMARKS = ("bank", "detectors", "online", "plant", "loop", "search")
 
 
 def speed(ctx: Ctx) -> str:
@@ -549,6 +728,21 @@ comparison table). "us per step" is each detector's own cost per sample in these
 `reconfiguration_on` and `reconfiguration_off` fly the same faults and seeds; with
 reconfiguration the autopilot flies on the estimator's verdict (`docs/usage.md`).""",
             reconfiguration),
+    Section("envelope", "Across the envelope: the robust preset before and after hardening",
+            """
+Random flights anywhere in the envelope (`scenarios/sweeps/envelope_*.yaml`): 22-55 m/s,
+150-1,300 m, light or moderate turbulence (and still air in the fault sweeps), a wind to
+7 m/s a horizontal component, one gust to 5 m/s in any direction, a turn to +-30 deg, a speed
+change and a climb or descent; 120 s each, 200 flights a sweep. The fault sweeps hold one
+aileron or elevator fault to the end (floats 3-8 deg, locks -4 to +5 deg, a right-aileron
+hard-over) with reconfiguration on. "Before" is the robust preset as it stood before the
+hardening (`docs/estimator.md`, "Confirmation in turbulence"), flown on today's code with the
+one setting that restores it; "after" is the shipped preset. The hardening was chosen on the
+tuning flights only; the held-out flights (other seeds) judge it. A lost aircraft counts for
+what it flew.""", envelope),
+    Section("search", "Worst-case search: the optimiser against random sampling", """
+The shipped searches (`docs/search.md`), each with its random baseline at the same budget,
+before and after the hardening (same spec, same seed, same budget).""", search),
     Section("alfa", "Real flights: the ALFA dataset", """
 `fdd-harness alfa benchmark ../shared/data/alfa`: 25 ALFA flights (Carbon Z T-28) imported,
 every real-log detector replayed, scored as ALFA scores (`docs/alfa.md`). Every figure of

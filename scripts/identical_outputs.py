@@ -155,6 +155,8 @@ def _strip(d, ignored, nested=None):
                 continue
             if k == "detectors" and isinstance(v, dict) and nested is not None:
                 out[k] = {n: _strip(x, nested) for n, x in v.items()}
+            elif k == "onboard_model" and isinstance(v, dict):  # its path is the tree's
+                out[k] = {m: x for m, x in v.items() if m != "file"}
             else:
                 out[k] = _strip(v, ignored, nested)
         return out

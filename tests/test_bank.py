@@ -116,6 +116,15 @@ def test_compiled_bank_equals_the_reference_path_in_turbulence_with_the_gate(pla
     assert shut[rows, top[rows]].any()  # ... and its own gate is shut on some samples
     turb = ins[:, 11] > 0  # the turbulence is seen, and the roll rate gets the most noise
     assert ins[:, 11].max() > 0.2 and np.all(ins[turb, 8] > ins[turb, 9])
+    # the confirmation lengthened by the turbulence (the robust preset's 40 samples per m/s):
+    # both paths again, and it declares later than the fixed confirmation above
+    longer = cfg.model_copy(update={"confirm_samples_per_mps": 40.0})
+    fast2 = run_bank(rec.meas, rec.cmd, PARAMS, DT, longer)
+    ref2 = run_reference(rec.meas, rec.cmd, PARAMS, DT, longer)
+    np.testing.assert_array_equal(fast2.declared, ref2.declared)
+    np.testing.assert_allclose(fast2.decided, fast.decided, rtol=0, atol=1e-12)
+    assert 0 < np.argmax(fast2.declared > 0) and (fast2.declared > 0).sum() < (
+        fast.declared > 0).sum()
 
 
 def test_own_model_aileron_stuck_3_deg_off_is_declared_aileron():

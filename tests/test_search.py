@@ -218,3 +218,90 @@ def test_shipped_searches_validate():
     for name in names:
         s = Search(ROOT / "scenarios" / "search" / name)
         assert s.spec.trials >= 20 and s.spec.baseline
+
+
+class FakeRunner:
+    """Answers each trial at once with a made-up record whose objective is the trial's
+    airspeed (no flight); ``stop_after`` submissions, it raises KeyboardInterrupt, as a
+    Ctrl-C between two asks of a batch would."""
+
+    def __init__(self, stop_after=None):
+        self.queue, self.n, self.stop_after = {}, 0, stop_after
+
+    def submit(self, fn, task):
+        if self.stop_after is not None and self.n >= self.stop_after:
+            raise KeyboardInterrupt
+        self.n += 1
+        self.queue[self.n] = task
+        return self.n
+
+    def wait(self, tickets):
+        k = min(self.queue)
+        task = self.queue.pop(k)
+        return [(k, {"run": task["run"], "seed": task["seed"], "preset": None,
+                     "values": task["values"], "status": "ok", "reason": "",
+                     "trial": task["run"], "sampler": task["sampler"],
+                     "objective_raw": task["values"]["initial.airspeed_mps"]})]
+
+    def close(self, now=False):
+        pass
+
+
+def _fake_search(tmp_path, monkeypatch, runner, out, resume=False, **change):
+    import fdd_harness.experiments.search as search
+
+    monkeypatch.setattr(search, "executor", lambda *a, **k: runner)
+    monkeypatch.setattr(search, "check_objective", lambda s: None)
+    f = spec_file(tmp_path, trials=10, batch=4, **change)
+    return search.run_search(f, out, resume=resume)
+
+
+def _values(out):
+    lines = (out / "trials.jsonl").read_text().splitlines()
+    return sorted((r["sampler"], r["run"], json.dumps(r["values"], sort_keys=True), r["seed"])
+                  for r in map(json.loads, lines))
+
+
+def test_a_search_cut_inside_a_batch_resumes_to_the_same_trials(tmp_path, monkeypatch):
+    """Ctrl-C after 2 of a batch of 4 were asked: the resume asks the other 2 before it
+    tells any (as the uninterrupted search did), so every later trial is the same."""
+    from fdd_harness.experiments.search import SearchInterrupted
+
+    ref = tmp_path / "ref"
+    _fake_search(tmp_path, monkeypatch, FakeRunner(), ref)
+    for stop in (6, 9, 13):  # inside the second batch, and later
+        part = tmp_path / f"part{stop}"
+        with pytest.raises(SearchInterrupted):
+            _fake_search(tmp_path, monkeypatch, FakeRunner(stop_after=stop), part)
+        s = _fake_search(tmp_path, monkeypatch, FakeRunner(), part, resume=True)
+        assert _values(part) == _values(ref), stop
+        assert s["counts"]["search"]["ok"] == 10 and s["counts"]["random"]["ok"] == 10
+
+
+def test_a_stale_journal_lock_does_not_block_resume(tmp_path, monkeypatch):
+    out = tmp_path / "out"
+    _fake_search(tmp_path, monkeypatch, FakeRunner(), out)
+    os.symlink("/nonexistent", out / "journal.log.lock")  # what SIGKILL leaves behind
+    s = _fake_search(tmp_path, monkeypatch, FakeRunner(), out, resume=True)
+    assert s["counts"]["search"]["ok"] == 10 and not os.path.lexists(out / "journal.log.lock")
+
+
+def test_minimize_without_baseline(tmp_path, monkeypatch):
+    out = tmp_path / "out"
+    s = _fake_search(tmp_path, monkeypatch, FakeRunner(), out, baseline=False,
+                     objective={"minimize": "initial.airspeed_mps"})
+    df = pd.read_csv(out / "trials.csv")
+    assert set(df["sampler"]) == {"search"} and len(df) == 10
+    assert s["final_worst"]["search"] == df["value"].min() == s["worst"][0]["value"]
+    assert "random" not in s["best_so_far"] and s["beats_baseline"] is False
+
+
+@pytest.mark.slow
+def test_shipped_objectives_are_in_a_summary(tmp_path):
+    """Each shipped search's objective path, checked as the command checks it (the base
+    flown once)."""
+    from fdd_harness.experiments.search import check_objective
+
+    for p in sorted((ROOT / "scenarios" / "search").glob("*.yaml")):
+        value = check_objective(Search(p))
+        assert value is None or isinstance(value, float)

@@ -1,7 +1,9 @@
 # The single fault (floats 3-8 deg, locks -4 to +5 deg, a right-aileron hard-over; onset
 # 60-90 s, after the commanded turn has ended, held to the end) that takes the aircraft
-# nearest to loss with reconfiguration on: the largest bank angle flown after the onset (a
-# lost aircraft has left the envelope, so its peak is large; trials.csv has flight_lost).
+# nearest to loss with reconfiguration on: the largest pitch angle flown after the onset
+# (of the 31 aircraft lost in a first version of envelope_faults.yaml, all after elevator
+# locks and floats, 29 left the envelope in pitch, beyond the plant's 45 deg; its median
+# flight peaked at 17 deg; trials.csv has flight_lost and flight_peak_bank_deg too).
 name: lost_with_reconfiguration
 base: ../envelope_faults_base.yaml
 seed: 13
@@ -40,7 +42,6 @@ space:
   faults.0.start_s: {uniform: [60, 90]}
   seed: {int: [0, 1000000]}
 objective:
-  maximize: flight.peak_bank_deg
+  maximize: flight.peak_pitch_deg
   when_null: 0
-  when_failed: 180
 keep: 5

@@ -1,7 +1,8 @@
 # The slowest detection of a fault the method claims to detect (aileron and elevator floats
 # of 3-8 deg, locks 2 deg and more from neutral, a right-aileron hard-over; onset 25-90 s,
-# held to the end) anywhere in the envelope. A missed fault counts 100 s, worse than any
-# delay this flight can show (the fault lasts at most 95 s).
+# held to the end) anywhere in the envelope: the delay to the first declaration naming the
+# fault's surface. A fault never named (missed, or only another surface declared) counts
+# 100 s, worse than any delay this flight can show (the fault lasts at most 95 s).
 name: slowest_detection
 base: ../envelope_faults_base.yaml
 seed: 12
@@ -38,6 +39,6 @@ space:
   faults.0.start_s: {uniform: [25, 90]}
   seed: {int: [0, 1000000]}
 objective:
-  maximize: faults.0.delay_s
+  maximize: faults.0.detection_delay_s
   when_null: 100
 keep: 5

@@ -17,7 +17,9 @@ import copy
 import hashlib
 import json
 import math
+import numbers
 import os
+import signal
 import sys
 import time
 from collections.abc import Callable
@@ -196,10 +198,15 @@ class Search:
             raise ConfigError(errors)
 
     def scenario(self, values: dict[str, Any], seed: int) -> dict:
-        """The complete scenario of one trial: the base with the trial's values and seed."""
+        """The complete scenario of one trial: the base with the trial's values and seed. A
+        path that an earlier choice removed (``faults.0.start_s`` after a fault-free
+        ``faults`` choice) is skipped and its value set to None in ``values``, as sweeps do."""
         data = copy.deepcopy(self.base)
         for key in self.paths:
-            _set_path(data, key, copy.deepcopy(values[key]))
+            try:
+                _set_path(data, key, copy.deepcopy(values[key]))
+            except KeyError:
+                values[key] = None
         data["seed"] = int(seed)
         return data
 
@@ -223,9 +230,9 @@ def lookup(summary: dict, path: str) -> tuple[bool, Any]:
 
 
 def _number(value: Any) -> float | None:
-    if isinstance(value, bool):
+    if isinstance(value, (bool, np.bool_)):
         return 1.0 if value else 0.0
-    if isinstance(value, (int, float)) and math.isfinite(value):
+    if isinstance(value, numbers.Real) and math.isfinite(value):
         return float(value)
     return None
 
@@ -241,6 +248,9 @@ def check_objective(search: Search) -> float | None:
     summary = run_scenario(scn).summary
     found, value = lookup(summary, obj.path)
     where = f"{search.path}: objective.{obj.direction}: {shown(obj.path)}"
+    if not found and _filled_by_space(summary, obj.path, search.spec.space):
+        found, value = True, None  # e.g. faults.0.delay_s of a fault-free base whose
+        # space chooses the faults: the base has none, the trials will
     if not found:
         top = ", ".join(sorted(summary)[:12])
         raise ConfigError([f"{where}: no such field in a run's summary.json (the base "
@@ -251,11 +261,27 @@ def check_objective(search: Search) -> float | None:
     return value_of(obj, {"status": summary["status"], "objective_raw": value})
 
 
+def _filled_by_space(summary: dict, path: str, space: dict) -> bool:
+    """Whether ``path`` fails only at an index of a list that the searched space replaces
+    (the base's summary has ``faults: []``; the space chooses ``faults``)."""
+    node: Any = summary
+    parts = path.split(".")
+    for i, part in enumerate(parts):
+        if isinstance(node, list):
+            prefix = ".".join(parts[:i])
+            return part.isdigit() and any(k == prefix or k.startswith(prefix + ".")
+                                          for k in space)
+        if not isinstance(node, dict) or part not in node:
+            return False
+        node = node[part]
+    return True
+
+
 def value_of(obj: Objective, rec: dict) -> float | None:
     """What a trial is worth: the number at the objective's path; ``when_null`` for null;
     ``when_failed`` for a run that produced no summary (None: the trial has no value)."""
-    if rec.get("status") == "failed":
-        return obj.when_failed
+    if rec.get("status") == "failed":  # a worker that died is not the flight's doing
+        return None if rec.get("reason_kind") in ("worker", "interrupted") else obj.when_failed
     v = _number(rec.get("objective_raw"))
     return obj.when_null if v is None else v
 
@@ -332,13 +358,22 @@ class _Streams:
                                                direction=spec.objective.direction,
                                                load_if_exists=True) for s in names}
 
-    def ask(self, stream: str) -> None:
+    def trials(self, stream: str) -> list:
+        return self.studies[stream].get_trials(deepcopy=False)
+
+    def ask(self, stream: str) -> dict:
+        """Ask trial ``n`` of a stream (its sampler seeded from the search's seed, the
+        stream and ``n``); returns its parameters. Ctrl-C and SIGTERM wait until the ask is
+        written whole (the journal writes a parameter at a time)."""
         spec = self.search.spec
         study = self.studies[stream]
-        n = len(study.trials)
+        n = len(self.trials(stream))
         kind = spec.sampler if stream == "search" else "random"
         study.sampler = _sampler(kind, _seed(spec.seed, 2 + STREAMS.index(stream), n))
-        study.ask(self.dists)
+        with _signals_deferred():
+            trial = study.ask(self.dists)
+        assert trial.number == n
+        return dict(trial.params)
 
     def task(self, stream: str, number: int, params: dict) -> dict:
         """A trial's run from its parameters (indices for choices)."""
@@ -361,6 +396,18 @@ class _Streams:
             study.tell(number, state=optuna.trial.TrialState.FAIL)
         else:
             study.tell(number, value)
+
+
+class _signals_deferred:
+    """Block SIGINT and SIGTERM inside the block; one that came in is delivered after it."""
+
+    SIGNALS = {signal.SIGINT, signal.SIGTERM}
+
+    def __enter__(self) -> None:
+        self.old = signal.pthread_sigmask(signal.SIG_BLOCK, self.SIGNALS)
+
+    def __exit__(self, *exc) -> None:
+        signal.pthread_sigmask(signal.SIG_SETMASK, self.old)
 
 
 def _read_records(path: Path) -> dict[tuple[str, int], dict]:
@@ -392,6 +439,9 @@ def run_search(search_file: str | Path, out_dir: str | Path, *, workers: int | N
         raise ConfigError([f"--workers: {workers}: expected 1 to {MAX_WORKERS} processes"])
     search = Search(search_file)
     slots = 2 * search.spec.batch if scheduler else (workers or os.cpu_count() or 1)
+    lock_file = Path(out_dir) / (JOURNAL + ".lock")  # Optuna's; a killed search leaves it
+    if os.path.lexists(lock_file) and (read_marker(Path(out_dir)) or {}).get("kind") == "search":
+        lock_file.unlink()
     try:
         out = check_out_dir(out_dir, "search")
     except OutputError as exc:
@@ -428,7 +478,6 @@ def _run(search: Search, out: Path, base_value, runner, slots: int, progress) ->
     from fdd_harness.output.record import write_json, write_marker
 
     spec = search.spec
-    (out / (JOURNAL + ".lock")).unlink(missing_ok=True)  # a killed search's journal lock
     write_marker(out, "search", search_sha256=search.sha256, search_file=str(search.path),
                  base_value=base_value)
     streams = _Streams(search, out)
@@ -472,46 +521,59 @@ def _run(search: Search, out: Path, base_value, runner, slots: int, progress) ->
 
 
 def _loop(streams: _Streams, spec: SearchSpec, runner, records: dict, finish, slots: int):
-    """Ask, run and tell until both streams hold ``trials`` told trials. The optimiser's
-    batch is told in trial order once all of it has run; baseline trials fill free slots."""
+    """Ask, run and tell until both streams hold ``trials`` trials. The optimiser asks a
+    whole batch (trials ``b * batch`` to ``(b + 1) * batch - 1``), runs it, and tells it in
+    trial order once all of it has run; baseline trials fill the free slots and are told as
+    they finish."""
     import optuna
 
     running = optuna.trial.TrialState.RUNNING
-    inflight: dict[Any, tuple[str, int]] = {}
+    inflight: dict[int, tuple[str, int, dict]] = {}  # ticket: (stream, trial, task)
     batch: list[int] = []  # the optimiser's trials asked and not yet told
 
-    # a search killed earlier: its asked, untold trials are run again (same values, same
-    # seeds) or, where their record was saved, told from it
-    for stream, study in streams.studies.items():
-        for t in study.trials:
+    def submit(stream: str, n: int, params: dict) -> None:
+        task = streams.task(stream, n, params)
+        inflight[runner.submit(run_trial, task)] = (stream, n, task)
+
+    # a search killed earlier: its asked, untold trials are flown again (same values, same
+    # seeds) or told from their saved record; one killed while being asked (SIGKILL: its
+    # parameters half-written) is a trial without values, told as failed
+    for stream in streams.studies:
+        for t in streams.trials(stream):
             if t.state != running:
                 continue
             rec = records.get((stream, t.number))
+            if rec is None and set(t.params) != set(streams.dists):
+                rec = {**rows.failed_record({"run": t.number, "seed": None, "preset": None,
+                                             "values": {}}, "interrupted",
+                                            "killed while it was being asked: no values"),
+                       "trial": t.number, "sampler": stream, "objective_raw": None}
+                finish(rec)
             if stream == "search":
                 batch.append(t.number)
             if rec is not None:
                 if stream == "random":
                     streams.tell(stream, t.number, rec["value"])
                 continue
-            task = streams.task(stream, t.number, t.params)
-            inflight[runner.submit(run_trial, task)] = (stream, t.number)
+            submit(stream, t.number, t.params)
 
-    def study_len(stream: str) -> int:
-        return len(streams.studies[stream].trials) if stream in streams.studies else spec.trials
+    def count(stream: str) -> int:
+        return len(streams.trials(stream)) if stream in streams.studies else spec.trials
 
     while True:
-        if not batch and study_len("search") < spec.trials:
-            for _ in range(min(spec.batch, spec.trials - study_len("search"))):
-                n = study_len("search")
-                streams.ask("search")
-                task = streams.task("search", n, streams.studies["search"].trials[n].params)
-                inflight[runner.submit(run_trial, task)] = ("search", n)
+        # the optimiser: a new batch once the last is told, or the rest of one a kill cut
+        # short while it was being asked (asked before any of it is told, as it would have
+        # been)
+        if (not batch or count("search") % spec.batch) and count("search") < spec.trials:
+            while True:
+                n = count("search")
+                submit("search", n, streams.ask("search"))
                 batch.append(n)
-        while len(inflight) < slots and study_len("random") < spec.trials:
-            n = study_len("random")
-            streams.ask("random")
-            task = streams.task("random", n, streams.studies["random"].trials[n].params)
-            inflight[runner.submit(run_trial, task)] = ("random", n)
+                if count("search") % spec.batch == 0 or count("search") >= spec.trials:
+                    break
+        while len(inflight) < slots and count("random") < spec.trials:
+            n = count("random")
+            submit("random", n, streams.ask("random"))
         if batch and all(("search", n) in records for n in batch):
             for n in sorted(batch):
                 streams.tell("search", n, records[("search", n)]["value"])
@@ -519,11 +581,10 @@ def _loop(streams: _Streams, spec: SearchSpec, runner, records: dict, finish, sl
             continue
         if not inflight:
             break
-        for fut, rec in runner.wait(inflight):
-            stream, n = inflight.pop(fut)
+        for ticket, rec in runner.wait(inflight):
+            stream, n, task = inflight.pop(ticket)
             if rec is None:  # the worker died on it too often
-                rec = {**rows.failed_record({"run": n, "seed": None, "preset": None,
-                                             "values": {}}, "worker",
+                rec = {**rows.failed_record(task, "worker",
                                             "worker process died on this trial"),
                        "trial": n, "sampler": stream, "objective_raw": None}
             finish(rec)

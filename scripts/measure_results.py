@@ -9,11 +9,12 @@ Usage: .venv/bin/python scripts/measure_results.py [--only SECTION,...] [--cache
 What each section measured (sweep folders, scenario summaries, benchmark output) is kept
 under the cache folder (``results/measure`` by default, ignored by git), stamped with the
 code it was measured on (the git trees of src/, aircraft/, scenarios/, examples/ and
-benchmarks/, plus any uncommitted change there). A measurement whose stamp matches the code
-is reused, any other is made again, so the document always describes one tree; the tables
-are always written afresh from the measurements. ``--only`` measures the named sections
-again whatever their stamp. A sweep interrupted
-(Ctrl-C) is resumed by the next call. All sections from nothing: about an hour on 2 cores.
+benchmarks/, plus any uncommitted change there; for the sections other than the search and
+the speed, less the files only the search reads, ``SEARCH_ONLY``). A measurement whose
+stamp matches the code is reused, any other is made again, so the document always
+describes one tree; the tables are always written afresh from the measurements. ``--only``
+measures the named sections again whatever their stamp. A sweep interrupted (Ctrl-C) is
+resumed by the next call. All sections from nothing: about 90 minutes on 2 cores.
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ import subprocess
 import sys
 import tempfile
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import yaml
@@ -58,26 +59,47 @@ def _git(*args: str) -> str:
                           check=True).stdout.strip()
 
 
-def code_stamp() -> dict:
-    """The code a measurement stands for: the commit, the trees of the paths that decide
-    results, and a digest of any uncommitted change to them."""
-    trees = {p: _git("rev-parse", f"HEAD:{p}") for p in CODE_PATHS if (ROOT / p).exists()}
-    dirty = _git("status", "--porcelain", "--untracked-files=all", "--", *CODE_PATHS)
+#: Files only the worst-case search (and the benchmark that times it) imports or reads: they
+#: decide no other section's flights, so a change to them leaves those measurements valid.
+SEARCH_ONLY = ("src/fdd_harness/experiments/search.py",
+               "src/fdd_harness/output/search_report.py", "scenarios/search/")
+
+
+def _files_digest(commit: str, exclude: tuple[str, ...]) -> str:
+    """A digest of every file (path and blob) under the code paths at ``commit``, less the
+    paths starting with ``exclude``."""
+    listing = _git("ls-tree", "-r", commit, "--", *CODE_PATHS).splitlines()
+    keep = [line for line in listing if not line.split("\t", 1)[1].startswith(exclude)]
+    return hashlib.sha256("\n".join(keep).encode()).hexdigest()[:16]
+
+
+def code_stamp(exclude: tuple[str, ...] = ()) -> dict:
+    """The code a measurement stands for: the commit, a digest of the files under the paths
+    that decide results (less ``exclude``), and a digest of any uncommitted change to
+    them."""
+    specs = [*CODE_PATHS, *(f":(exclude){p}" for p in exclude)]
+    dirty = _git("status", "--porcelain", "--untracked-files=all", "--", *specs)
     digest = None
     if dirty:
-        h = hashlib.sha256(_git("diff", "HEAD", "--", *CODE_PATHS).encode())
+        h = hashlib.sha256(_git("diff", "HEAD", "--", *specs).encode())
         for line in dirty.splitlines():
             if line.startswith("??"):
                 f = ROOT / line[3:]
                 if f.is_file() and "__pycache__" not in f.parts:
                     h.update(line.encode() + f.read_bytes())
         digest = h.hexdigest()[:16]
-    return {"commit": _git("rev-parse", "--short", "HEAD"), "trees": trees,
-            "uncommitted": digest}
+    return {"commit": _git("rev-parse", "--short", "HEAD"), "exclude": list(exclude),
+            "files": _files_digest("HEAD", exclude), "uncommitted": digest}
 
 
 def _same_code(a: dict | None, b: dict) -> bool:
-    return bool(a) and a.get("trees") == b["trees"] and a.get("uncommitted") == b["uncommitted"]
+    """Whether a recorded stamp stands for the same code as ``b``. A stamp of the earlier
+    form (the trees of whole paths) made on a clean tree is judged by its commit's files."""
+    if not a or a.get("uncommitted") != b["uncommitted"]:
+        return False
+    if "files" not in a and "commit" in a:
+        a = {**a, "files": _files_digest(a["commit"], tuple(b.get("exclude", ())))}
+    return a.get("files") == b["files"]
 
 
 @dataclass
@@ -157,6 +179,9 @@ class Ctx:
         spec_dir = out.parent / f"{key}.spec"
         spec_dir.mkdir(exist_ok=True)
         path = _with_base_fdd(path, fdd or {}, spec_dir)
+        done = out / "summary.json"
+        if done.exists():  # finished on this code: its summary as it was written
+            return json.loads(done.read_text()), out
         print(f"  search {key} -> {out}", file=sys.stderr, flush=True)
         try:
             summary = run_search(path, out, resume=(out / "journal.log").exists())
@@ -508,8 +533,8 @@ def envelope(ctx: Ctx) -> str:
         b = score_sweep(res["before"][1])
         a = score_sweep(res["after"][1])
         rows.append([split, "false alarms per flown hour in the fault sweep (before onsets, "
-                     "after clears)", "-", f"{b['false_alarms_per_hour']:.1f}",
-                     f"{a['false_alarms_per_hour']:.1f}"])
+                     "after clears)", "-", _f(b["false_alarms_per_hour"], "{:.1f}"),
+                     _f(a["false_alarms_per_hour"], "{:.1f}")])
     return _table(["flights", "measure", "target", "before (robust of ccfca9a)",
                    "after (robust today)"], rows)
 
@@ -551,7 +576,7 @@ def search(ctx: Ctx) -> str:
             rows.append([f"`{name}`", label, f"{direction} {obj[direction]}",
                          s["trials"], _f(s["final_worst"]["search"]),
                          _f(s["final_worst"]["random"]),
-                         "never" if passed is None else f"trial {passed + 1}",
+                         "never" if passed is None else f"trial {passed}",
                          f"{c['ok']} / {c['lost']} / {c['failed']}",
                          _f(s["trials_per_s"], "{:.2f}")])
             if s["worst"]:
@@ -808,13 +833,15 @@ def main(argv: list[str] | None = None) -> int:
         ap.error(f"--only: {', '.join(sorted(only - set(names)))}: expected some of "
                  f"{', '.join(names)}")
     stamp = code_stamp()
+    flights_only = code_stamp(SEARCH_ONLY)
     ctx = Ctx(args.cache, stamp)
     parts = []
     for s in SECTIONS:
         if s.name in only and (args.cache / s.name).exists():
             shutil.rmtree(args.cache / s.name)
         print(f"section {s.name}", file=sys.stderr, flush=True)
-        md = s.measure(ctx)
+        sctx = ctx if s.name in ("search", "speed") else replace(ctx, stamp=flights_only)
+        md = s.measure(sctx)
         parts.append(f"## {s.title}\n\n{s.intro.strip()}\n\n{md.strip()}")
     doc = _header(stamp, ctx.commits) + "\n\n" + "\n\n".join(parts) + "\n"
     atomic_write(args.out, lambda p: p.write_text(doc))

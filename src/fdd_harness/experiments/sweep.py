@@ -277,14 +277,8 @@ class LocalRunner:
                 broken.append(ticket)
             else:
                 del self._tasks[ticket]
-        if broken:  # every future of the broken pool fails: resend the unfinished ones
-            for f in list(self._futures):
-                ticket = self._futures.pop(f)
-                if f.done() and f.exception() is None:
-                    del self._tasks[ticket]
-                    out.append((ticket, f.result()))
-                else:
-                    broken.append(ticket)
+        if broken:  # every future of the broken pool fails: resend them all
+            broken += [self._futures.pop(f) for f in list(self._futures)]
             _stop_pool(self.pool)
             self.pool = None
             for ticket in sorted(broken):
@@ -339,10 +333,7 @@ class DaskRunner:
         for ticket, fut in list(self._futures.items()):
             if fut.done():
                 del self._futures[ticket]
-                try:
-                    out.append((ticket, fut.result()))
-                except Exception:  # its workers died (retries spent): a run lost to them
-                    out.append((ticket, None))
+                out.append((ticket, fut.result()))
         return out
 
     def close(self, now: bool = False) -> None:
@@ -560,8 +551,8 @@ def _lock(out: Path) -> int:
         fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
     except BlockingIOError:
         os.close(fd)
-        raise ScenarioError([f"--out: {out}: another fdd-harness sweep or search is writing "
-                             "there; wait for it, or use another folder"]) from None
+        raise ScenarioError([f"--out: {out}: another fdd-harness sweep is writing there; "
+                             "wait for it, or use another folder"]) from None
     return fd
 
 

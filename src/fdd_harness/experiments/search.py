@@ -354,9 +354,10 @@ class _Streams:
         storage = JournalStorage(JournalFileBackend(str(out / JOURNAL)))
         self.dists = _distributions(spec)
         names = STREAMS if spec.baseline else STREAMS[:1]
-        self.studies = {s: optuna.create_study(study_name=s, storage=storage,
-                                               direction=spec.objective.direction,
-                                               load_if_exists=True) for s in names}
+        with _signals_deferred():  # a journal write is not cut short by Ctrl-C
+            self.studies = {s: optuna.create_study(study_name=s, storage=storage,
+                                                   direction=spec.objective.direction,
+                                                   load_if_exists=True) for s in names}
 
     def trials(self, stream: str) -> list:
         return self.studies[stream].get_trials(deepcopy=False)
@@ -364,7 +365,7 @@ class _Streams:
     def ask(self, stream: str) -> dict:
         """Ask trial ``n`` of a stream (its sampler seeded from the search's seed, the
         stream and ``n``); returns its parameters. Ctrl-C and SIGTERM wait until the ask is
-        written whole (the journal writes a parameter at a time)."""
+        written whole (the journal writes a parameter at a time, each under a lock file)."""
         spec = self.search.spec
         study = self.studies[stream]
         n = len(self.trials(stream))
@@ -392,10 +393,11 @@ class _Streams:
         import optuna
 
         study = self.studies[stream]
-        if value is None:
-            study.tell(number, state=optuna.trial.TrialState.FAIL)
-        else:
-            study.tell(number, value)
+        with _signals_deferred():  # a journal write is not cut short by Ctrl-C
+            if value is None:
+                study.tell(number, state=optuna.trial.TrialState.FAIL)
+            else:
+                study.tell(number, value)
 
 
 class _signals_deferred:

@@ -305,3 +305,14 @@ def test_shipped_objectives_are_in_a_summary(tmp_path):
     for p in sorted((ROOT / "scenarios" / "search").glob("*.yaml")):
         value = check_objective(Search(p))
         assert value is None or isinstance(value, float)
+
+
+def test_an_objective_path_into_a_list_the_space_fills():
+    from fdd_harness.experiments.search import _filled_by_space
+
+    summary = {"faults": [], "flight": {"lost": False}}
+    space = {"faults": None}
+    assert _filled_by_space(summary, "faults.0.delay_s", space)
+    assert not _filled_by_space(summary, "faults.0.delay_s", {"initial.airspeed_mps": None})
+    assert not _filled_by_space({"faults": [{"delay_s": 1}]}, "faults.0.dellay_s", space)
+    assert not _filled_by_space(summary, "flight.lots", space)

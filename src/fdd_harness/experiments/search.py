@@ -268,9 +268,13 @@ def _filled_by_space(summary: dict, path: str, space: dict) -> bool:
     parts = path.split(".")
     for i, part in enumerate(parts):
         if isinstance(node, list):
+            if not part.isdigit():
+                return False
+            if int(part) < len(node):  # the entry is there: the path must be in it
+                node = node[int(part)]
+                continue
             prefix = ".".join(parts[:i])
-            return part.isdigit() and any(k == prefix or k.startswith(prefix + ".")
-                                          for k in space)
+            return any(k == prefix or k.startswith(prefix + ".") for k in space)
         if not isinstance(node, dict) or part not in node:
             return False
         node = node[part]

@@ -469,10 +469,10 @@ def reconfiguration(ctx: Ctx) -> str:
 #: The robust preset as it stood before the hardening of the worst-case-search issue (commit
 #: ccfca9a): the settings that reproduce it exactly on today's code (the "before" column).
 BEFORE_HARDENING = {"confirm_samples_per_mps": 0.0}
-#: The envelope sweeps: the tuning pair (the hardening was chosen on these) and the
-#: held-out pair (other seeds; never used to choose anything).
-ENVELOPE = {"tuning": ("envelope_fault_free", "envelope_faults"),
-            "held out": ("envelope_fault_free_holdout", "envelope_faults_holdout")}
+#: The envelope sweeps measured here: the held-out pair (other seeds than the tuning pair
+#: ``envelope_fault_free`` and ``envelope_faults`` the hardening was chosen on; never used to
+#: choose anything). What the tuning flights gave is in docs/estimator.md.
+ENVELOPE = {"held out": ("envelope_fault_free_holdout", "envelope_faults_holdout")}
 AILERONS = ("aileron", "right_aileron", "left_aileron")
 
 
@@ -763,8 +763,9 @@ aileron or elevator fault to the end (floats 3-8 deg, locks -4 to +5 deg, a righ
 hard-over) with reconfiguration on. "Before" is the robust preset as it stood before the
 hardening (`docs/estimator.md`, "Confirmation in turbulence"), flown on today's code with the
 one setting that restores it; "after" is the shipped preset. The hardening was chosen on the
-tuning flights only; the held-out flights (other seeds) judge it. A lost aircraft counts for
-what it flew.""", envelope),
+tuning sweeps (`envelope_fault_free.yaml`, `envelope_faults.yaml`; what they gave is in
+`docs/estimator.md`); the figures here are the held-out twins' (other seeds), never used to
+choose anything. A lost aircraft counts for what it flew.""", envelope),
     Section("search", "Worst-case search: the optimiser against random sampling", """
 The shipped searches (`docs/search.md`), each with its random baseline at the same budget,
 before and after the hardening (same spec, same seed, same budget).""", search),

@@ -42,8 +42,8 @@ def main(repeats: int = 3) -> dict:
     for modes in (list(BANK_MODES[:3]), list(BANK_MODES)):
         for method in names():
             det = get(method)
-            if det.origin != "built-in":
-                continue
+            if det.origin != "built-in" or det.settings.DEFAULT_AIRCRAFT is not None:
+                continue  # plug-ins, and the real-log detectors of another airframe
             cfg = settings_for(method, modes=modes)
             best = math.inf
             for _ in range(repeats):

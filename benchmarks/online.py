@@ -31,8 +31,8 @@ def main(repeats: int = 3) -> dict:
     print(f"{'method':18} {'whole us/step':>14} {'online us/step':>15} {'ratio':>6}")
     for method in names():
         detector = get(method)
-        if detector.origin != "built-in":
-            continue
+        if detector.origin != "built-in" or detector.settings.DEFAULT_AIRCRAFT is not None:
+            continue  # plug-ins, and the real-log detectors of another airframe
         cfg = settings_for(method)
         whole = math.inf
         online = math.inf

@@ -10,7 +10,8 @@ What each section measured (sweep folders, scenario summaries, benchmark output)
 under the cache folder (``results/measure`` by default, ignored by git), stamped with the
 code it was measured on (the git trees of src/, aircraft/, scenarios/, examples/ and
 benchmarks/, plus any uncommitted change there; for the sections other than the search and
-the speed, less the files only the search reads, ``SEARCH_ONLY``). A measurement whose
+the speed, less the files only the search reads, ``SEARCH_ONLY``, and for all but the
+speed, less the benchmarks). A measurement whose
 stamp matches the code is reused, any other is made again, so the document always
 describes one tree; the tables are always written afresh from the measurements. ``--only``
 measures the named sections again whatever their stamp. A sweep interrupted (Ctrl-C) is
@@ -63,6 +64,8 @@ def _git(*args: str) -> str:
 #: decide no other section's flights, so a change to them leaves those measurements valid.
 SEARCH_ONLY = ("src/fdd_harness/experiments/search.py",
                "src/fdd_harness/output/search_report.py", "scenarios/search/")
+#: ... and the benchmarks, which decide only the speed section.
+SPEED_ONLY = ("benchmarks/",)
 
 
 def _files_digest(commit: str, exclude: tuple[str, ...]) -> str:
@@ -97,7 +100,8 @@ def _same_code(a: dict | None, b: dict) -> bool:
     form (the trees of whole paths) made on a clean tree is judged by its commit's files."""
     if not a or a.get("uncommitted") != b["uncommitted"]:
         return False
-    if "files" not in a and "commit" in a:
+    if ("files" not in a or a.get("exclude") != b.get("exclude")) and "commit" in a:
+        # made with another exclusion: judged by its commit's files less this one's
         a = {**a, "files": _files_digest(a["commit"], tuple(b.get("exclude", ())))}
     return a.get("files") == b["files"]
 
@@ -834,14 +838,15 @@ def main(argv: list[str] | None = None) -> int:
         ap.error(f"--only: {', '.join(sorted(only - set(names)))}: expected some of "
                  f"{', '.join(names)}")
     stamp = code_stamp()
-    flights_only = code_stamp(SEARCH_ONLY)
+    stamps = {"speed": stamp, "search": code_stamp(SPEED_ONLY)}
+    flights_only = code_stamp(SEARCH_ONLY + SPEED_ONLY)
     ctx = Ctx(args.cache, stamp)
     parts = []
     for s in SECTIONS:
         if s.name in only and (args.cache / s.name).exists():
             shutil.rmtree(args.cache / s.name)
         print(f"section {s.name}", file=sys.stderr, flush=True)
-        sctx = ctx if s.name in ("search", "speed") else replace(ctx, stamp=flights_only)
+        sctx = replace(ctx, stamp=stamps.get(s.name, flights_only))
         md = s.measure(sctx)
         parts.append(f"## {s.title}\n\n{s.intro.strip()}\n\n{md.strip()}")
     doc = _header(stamp, ctx.commits) + "\n\n" + "\n\n".join(parts) + "\n"

@@ -44,6 +44,8 @@ def main(repeats: int = 3) -> dict:
             det = get(method)
             if det.origin != "built-in" or det.settings.DEFAULT_AIRCRAFT is not None:
                 continue  # plug-ins, and the real-log detectors of another airframe
+            if not set(modes) <= set(det.settings.OFFERED_MODES):
+                continue  # a detector that does not declare these modes (the RLS: detection only)
             cfg = settings_for(method, modes=modes)
             best = math.inf
             for _ in range(repeats):

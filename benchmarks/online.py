@@ -21,6 +21,7 @@ from fdd_harness.detectors import (  # noqa: E402
     run_detector,
     settings_for,
 )
+from fdd_harness.detectors.base import InputsError  # noqa: E402
 from fdd_harness.estimation.onboard import aircraft_model  # noqa: E402
 
 
@@ -34,6 +35,10 @@ def main(repeats: int = 3) -> dict:
         if detector.origin != "built-in" or detector.settings.DEFAULT_AIRCRAFT is not None:
             continue  # plug-ins, and the real-log detectors of another airframe
         cfg = settings_for(method)
+        try:  # a detector that needs channels a JSBSim record has not (the real-log RLS)
+            run_detector(detector, cfg, record, model)
+        except InputsError:
+            continue
         whole = math.inf
         online = math.inf
         for _ in range(repeats):

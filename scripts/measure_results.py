@@ -549,7 +549,9 @@ SEARCHES = ("false_alarms_fault_free", "slowest_detection", "lost_with_reconfigu
 def _short(values: dict) -> str:
     keep = []
     for k, v in values.items():
-        name = k.split(".")[-1] if not k.startswith("faults") else k
+        parts = k.split(".")
+        name = k if k.startswith("faults") else (
+            ".".join(parts[-2:]) if parts[-1].isdigit() else parts[-1])
         if isinstance(v, float):
             keep.append(f"{name} {v:.3g}")
         elif isinstance(v, list) and v and isinstance(v[0], dict):

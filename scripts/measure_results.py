@@ -140,14 +140,7 @@ class Ctx:
         summary, its scored runs and its folder."""
         key = name if preset is None else f"{name}-{preset}"
         key = key if label is None else f"{key}-{label}"
-        out = self.folder(section, key)
-        stamp_file = out.parent / f"{key}.stamp.json"
-        if out.exists() and not self._fresh(stamp_file):
-            shutil.rmtree(out)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        if not stamp_file.exists() or not out.exists():
-            stamp_file.write_text(json.dumps(self.stamp))
-            self.commits.add(self.stamp["commit"])
+        out = self._output_folder(section, key)
         path = spec_file or ROOT / "scenarios" / "sweeps" / f"{name}.yaml"
         with tempfile.TemporaryDirectory() as tmp:
             if preset is not None:
@@ -169,14 +162,7 @@ class Ctx:
         from fdd_harness.experiments.search import SearchInterrupted, run_search
 
         key = name if label is None else f"{name}-{label}"
-        out = self.folder(section, key)
-        stamp_file = out.parent / f"{key}.stamp.json"
-        if out.exists() and not self._fresh(stamp_file):
-            shutil.rmtree(out)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        if not stamp_file.exists() or not out.exists():
-            stamp_file.write_text(json.dumps(self.stamp))
-            self.commits.add(self.stamp["commit"])
+        out = self._output_folder(section, key)
         path = ROOT / "scenarios" / "search" / f"{name}.yaml"
         # the spec is copied beside a copy of its base in the cache (not a temporary
         # folder): a resumed search must find the same files, the same hash
@@ -192,6 +178,19 @@ class Ctx:
         except SearchInterrupted:
             raise KeyboardInterrupt from None
         return summary, out
+
+    def _output_folder(self, section: str, key: str) -> Path:
+        """The cache folder of a sweep or search, emptied when it was measured on other
+        code, and stamped with this code when it starts afresh."""
+        out = self.folder(section, key)
+        stamp_file = out.parent / f"{key}.stamp.json"
+        if out.exists() and not self._fresh(stamp_file):
+            shutil.rmtree(out)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        if not stamp_file.exists() or not out.exists():
+            stamp_file.write_text(json.dumps(self.stamp))
+            self.commits.add(self.stamp["commit"])
+        return out
 
     def folder(self, section: str, key: str) -> Path:
         return self.cache / section / key

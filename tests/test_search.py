@@ -6,6 +6,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -17,6 +18,7 @@ from fdd_harness.config import ConfigError
 from fdd_harness.experiments.search import (
     Objective,
     Search,
+    _signals_deferred,
     best_so_far,
     ranked,
     run_search,
@@ -181,6 +183,31 @@ def test_ctrl_c_stops_a_search_with_exit_130(tmp_path):
     _, err = p.communicate(timeout=60)
     assert p.returncode == 130, err
     assert "interrupted" in err and "--resume" in err and "Traceback" not in err
+
+
+def test_a_signal_another_thread_takes_waits_for_the_journal_write():
+    """Ctrl-C that the kernel hands to a pool's helper thread (the main thread is busy in a
+    journal write) is held until the write is done, then raised once."""
+    go, sent = threading.Event(), threading.Event()
+
+    def helper():  # started before the block: a thread that takes the signal
+        go.wait(5)
+        signal.pthread_kill(threading.get_ident(), signal.SIGINT)
+        sent.set()
+
+    t = threading.Thread(target=helper)
+    t.start()
+    inside = []
+    with pytest.raises(KeyboardInterrupt):
+        with _signals_deferred():
+            go.set()
+            assert sent.wait(5)
+            for _ in range(10_000):  # bytecode on which Python would run a pending handler
+                inside.append(1)
+            inside = ["done"]
+    t.join()
+    assert inside == ["done"]
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
 
 
 @pytest.mark.parametrize("change,expect", [

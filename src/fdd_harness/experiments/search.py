@@ -21,6 +21,7 @@ import numbers
 import os
 import signal
 import sys
+import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -405,15 +406,28 @@ class _Streams:
 
 
 class _signals_deferred:
-    """Block SIGINT and SIGTERM inside the block; one that came in is delivered after it."""
+    """Hold SIGINT and SIGTERM inside the block; one that came in is delivered after it.
 
-    SIGNALS = {signal.SIGINT, signal.SIGTERM}
+    Python runs signal handlers in the main thread whichever thread the kernel hands the
+    signal to, so blocking it in this thread alone (``pthread_sigmask``) does not hold it
+    while a pool's helper threads run: the handlers are swapped for ones that only note the
+    signal. Outside the main thread (where handlers cannot be set) the block is plain."""
+
+    SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
     def __enter__(self) -> None:
-        self.old = signal.pthread_sigmask(signal.SIG_BLOCK, self.SIGNALS)
+        self.caught: list[int] = []
+        self.old: dict[int, Any] = {}
+        if threading.current_thread() is not threading.main_thread():
+            return
+        for s in self.SIGNALS:
+            self.old[s] = signal.signal(s, lambda n, _frame: self.caught.append(n))
 
     def __exit__(self, *exc) -> None:
-        signal.pthread_sigmask(signal.SIG_SETMASK, self.old)
+        for s, handler in self.old.items():
+            signal.signal(s, handler if handler is not None else signal.SIG_DFL)
+        for n in dict.fromkeys(self.caught):  # each signal once, in the order they came
+            signal.raise_signal(n)
 
 
 def _read_records(path: Path) -> dict[tuple[str, int], dict]:

@@ -98,16 +98,16 @@ def search_plots(out_dir: str | Path) -> list[Path]:
     for stream, curve in (summary.get("best_so_far") or {}).items():
         style = STREAM_STYLE[stream]
         y = np.array([np.nan if v is None else v for v in curve], dtype=float)
-        ax.step(np.arange(1, len(y) + 1), y, where="post", lw=2, **style)
+        ax.step(np.arange(len(y)), y, where="post", lw=2, **style)
         vals = [r.get("value") for r in records if r["sampler"] == stream]
-        ax.plot(np.arange(1, len(vals) + 1),
+        ax.plot(np.arange(len(vals)),
                 [np.nan if v is None else v for v in vals], ".", ms=4, alpha=0.4,
                 color=style["color"])
     n = summary.get("passed_baseline_at_trial")
     if n is not None:
-        ax.axvline(n + 1, color="k", ls=":", lw=1,
-                   label=f"optimiser passes random's final worst (trial {n + 1})")
-    ax.set_xlabel("trials (each stream)")
+        ax.axvline(n, color="k", ls=":", lw=1,
+                   label=f"optimiser passes random's final worst (trial {n})")
+    ax.set_xlabel("trial (each stream; numbered from 0 as in trials.csv)")
     ax.set_ylabel(f"{obj.get(direction)} (worst so far: line; each trial: dots)", fontsize=8)
     ax.set_title(title, fontsize=9)
     ax.grid(alpha=0.3)

@@ -195,19 +195,24 @@ def test_a_signal_another_thread_takes_waits_for_the_journal_write():
         signal.pthread_kill(threading.get_ident(), signal.SIGINT)
         sent.set()
 
-    t = threading.Thread(target=helper)
-    t.start()
-    inside = []
-    with pytest.raises(KeyboardInterrupt):
-        with _signals_deferred():
-            go.set()
-            assert sent.wait(5)
-            for _ in range(10_000):  # bytecode on which Python would run a pending handler
-                inside.append(1)
-            inside = ["done"]
-    t.join()
-    assert inside == ["done"]
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    # Ctrl-C's own handler (a pytest-xdist worker ignores SIGINT)
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        t = threading.Thread(target=helper)
+        t.start()
+        inside = []
+        with pytest.raises(KeyboardInterrupt):
+            with _signals_deferred():
+                go.set()
+                assert sent.wait(5)
+                for _ in range(10_000):  # bytecode on which Python runs a pending handler
+                    inside.append(1)
+                inside = ["done"]
+        t.join()
+        assert inside == ["done"]
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    finally:
+        signal.signal(signal.SIGINT, before)
 
 
 @pytest.mark.parametrize("change,expect", [

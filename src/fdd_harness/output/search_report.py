@@ -99,10 +99,10 @@ def search_plots(out_dir: str | Path) -> list[Path]:
         style = STREAM_STYLE[stream]
         y = np.array([np.nan if v is None else v for v in curve], dtype=float)
         ax.step(np.arange(len(y)), y, where="post", lw=2, **style)
-        vals = [r.get("value") for r in records if r["sampler"] == stream]
-        ax.plot(np.arange(len(vals)),
-                [np.nan if v is None else v for v in vals], ".", ms=4, alpha=0.4,
-                color=style["color"])
+        mine = [r for r in records if r["sampler"] == stream]  # by trial number: a folder
+        ax.plot([r["run"] for r in mine],  # still running may lack a trial
+                [np.nan if r.get("value") is None else r["value"] for r in mine], ".",
+                ms=4, alpha=0.4, color=style["color"])
     n = summary.get("passed_baseline_at_trial")
     if n is not None:
         ax.axvline(n, color="k", ls=":", lw=1,

@@ -195,7 +195,8 @@ def test_a_signal_another_thread_takes_waits_for_the_journal_write():
         signal.pthread_kill(threading.get_ident(), signal.SIGINT)
         sent.set()
 
-    # Ctrl-C's own handler (a pytest-xdist worker ignores SIGINT)
+    # Ctrl-C's own handler: pytest started as a background job (`cmd &`) inherits SIGINT
+    # ignored, and Python then leaves it ignored
     before = signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
         t = threading.Thread(target=helper)

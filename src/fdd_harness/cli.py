@@ -13,7 +13,7 @@ import json
 import os
 import signal
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 ISSUES_URL = "the fdd-harness issue tracker (README: Reporting a bug)"
@@ -404,26 +404,37 @@ def _cmd_identify(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _cmd_sweep(args: argparse.Namespace) -> int:
+def _run_batch(args: argparse.Namespace, kind: str, run: Callable[..., dict],
+               interrupted: type[Exception], noun: str, saved_in: str) -> dict | None:
+    """A sweep's or a search's run from the CLI: the file's kind checked, bad input as exit 2,
+    an interruption said with the command that finishes it (then None). ``noun`` names what
+    was saved, ``saved_in`` the exception's attribute that says where."""
     from fdd_harness.config import ConfigError
-    from fdd_harness.experiments.sweep import SweepInterrupted, run_sweep
 
     try:
-        _expect_kind(args.file, "sweep")
+        _expect_kind(args.file, kind)
     except ConfigError as exc:
         raise UsageError(exc.errors) from None
     if not args.scheduler:
         _compile_note()
     try:
-        summary = run_sweep(args.file, args.out, workers=args.workers,
-                            scheduler=args.scheduler, resume=args.resume)
+        return run(args.file, args.out, workers=args.workers, scheduler=args.scheduler,
+                   resume=args.resume)
     except ConfigError as exc:
         raise UsageError(exc.errors) from None
-    except SweepInterrupted as exc:
+    except interrupted as exc:
         extra = f" --scheduler {args.scheduler}" if args.scheduler else ""
-        print(f"fdd-harness sweep: interrupted: {exc.saved} of {exc.total} runs saved in "
-              f"{exc.csv_path}; finish with: fdd-harness sweep {args.file} --out {args.out} "
-              f"--resume{extra}", file=sys.stderr)
+        print(f"fdd-harness {kind}: interrupted: {exc.saved} of {exc.total} {noun} saved in "
+              f"{getattr(exc, saved_in)}; finish with: fdd-harness {kind} {args.file} --out "
+              f"{args.out} --resume{extra}", file=sys.stderr)
+        return None
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from fdd_harness.experiments.sweep import SweepInterrupted, run_sweep
+
+    summary = _run_batch(args, "sweep", run_sweep, SweepInterrupted, "runs", "csv_path")
+    if summary is None:
         return EXIT_INTERRUPTED
     print(json.dumps({k: summary[k] for k in ("sweep", "runs", "failed", "wall_s")}))
     print(f"report: {args.out}")
@@ -431,25 +442,10 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _cmd_search(args: argparse.Namespace) -> int:
-    from fdd_harness.config import ConfigError
     from fdd_harness.experiments.search import SearchInterrupted, run_search
 
-    try:
-        _expect_kind(args.file, "search")
-    except ConfigError as exc:
-        raise UsageError(exc.errors) from None
-    if not args.scheduler:
-        _compile_note()
-    try:
-        s = run_search(args.file, args.out, workers=args.workers, scheduler=args.scheduler,
-                       resume=args.resume)
-    except ConfigError as exc:
-        raise UsageError(exc.errors) from None
-    except SearchInterrupted as exc:
-        extra = f" --scheduler {args.scheduler}" if args.scheduler else ""
-        print(f"fdd-harness search: interrupted: {exc.saved} of {exc.total} trials saved in "
-              f"{exc.out}; finish with: fdd-harness search {args.file} --out {args.out} "
-              f"--resume{extra}", file=sys.stderr)
+    s = _run_batch(args, "search", run_search, SearchInterrupted, "trials", "out")
+    if s is None:
         return EXIT_INTERRUPTED
     worst = s["worst"][0] if s["worst"] else None
     print(json.dumps({"search": s["search"], "final_worst": s["final_worst"],

@@ -33,7 +33,14 @@ from pydantic import Field, ValidationError, field_validator, model_validator
 from fdd_harness.config import ConfigError, StrictModel, format_errors, read_yaml, shown
 from fdd_harness.experiments import rows
 from fdd_harness.experiments.scenario import resolve_files, validate_mapping
-from fdd_harness.experiments.sweep import MAX_WORKERS, RecordLog, _lock, _set_path, executor
+from fdd_harness.experiments.sweep import (
+    MAX_WORKERS,
+    RecordLog,
+    _lock,
+    _set_path,
+    executor,
+    write_table,
+)
 
 MAX_TRIALS = 10_000
 SAMPLERS = ("tpe", "cmaes", "random")
@@ -529,7 +536,7 @@ def _run(search: Search, out: Path, base_value, runner, slots: int, progress) ->
     wall = time.perf_counter() - t0
     ordered = [records[(s, n)] for s in STREAMS for n in range(spec.trials)
                if (s, n) in records]
-    _write_table(out / TRIALS_CSV, ordered, cols)
+    write_table(out / TRIALS_CSV, ordered, cols, flatten=_flatten)
     summary = summarise(search, ordered, wall_s=wall, base_value=base_value,
                         flown=saved - initial)
     summary["worst"] = write_worst(search, ordered, out)
@@ -621,21 +628,6 @@ def _flatten(rec: dict) -> dict[str, Any]:
     row.pop("run", None)
     row.update({"trial": rec["run"], "sampler": rec["sampler"], "value": rec.get("value")})
     return row
-
-
-def _write_table(path: Path, records: list[dict], cols: list[str]) -> None:
-    import csv
-
-    from fdd_harness.output.record import atomic_write
-
-    def write(p: Path) -> None:
-        with p.open("w", newline="") as fh:
-            w = csv.DictWriter(fh, fieldnames=cols, extrasaction="ignore")
-            w.writeheader()
-            for r in records:
-                w.writerow(_flatten(r))
-
-    atomic_write(path, write)
 
 
 def _clear_outputs(out: Path) -> None:

@@ -527,8 +527,10 @@ class RecordLog:
         self._csv.close()
 
 
-def write_table(path: Path, records: list[dict], cols: list[str]) -> None:
-    """runs.csv from the records, in run order, written whole (atomically)."""
+def write_table(path: Path, records: list[dict], cols: list[str],
+                flatten: Callable[[dict], dict] = rows.flatten) -> None:
+    """runs.csv from the records, in run order, written whole (atomically); ``flatten``
+    makes a record a row (a search's trials.csv adds its trial, sampler and value)."""
     from fdd_harness.output.record import atomic_write
 
     def write(p: Path) -> None:
@@ -536,7 +538,7 @@ def write_table(path: Path, records: list[dict], cols: list[str]) -> None:
             w = csv.DictWriter(fh, fieldnames=cols, extrasaction="ignore")
             w.writeheader()
             for r in records:
-                w.writerow(rows.flatten(r))
+                w.writerow(flatten(r))
 
     atomic_write(path, write)
 

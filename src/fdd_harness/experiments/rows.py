@@ -13,7 +13,7 @@ cost and the scoring contract's per-run fields, as in a run's ``summary.json``),
 from __future__ import annotations
 
 import json
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -126,20 +126,25 @@ def flatten(rec: dict) -> dict[str, Any]:
     return row
 
 
-def read_records(path: str | Path) -> list[dict]:
-    """The records of a ``runs.jsonl`` (a line cut short by a crash is not a record), one
-    per run, in run order."""
+def iter_records(path: str | Path) -> Iterator[dict]:
+    """Each record of a jsonl file of records, in file order (a line cut short by a crash is
+    not a record); nothing when there is no file."""
     p = Path(path)
     if not p.is_file():
-        return []
-    out: dict[int, dict] = {}
+        return
     for line in p.read_text(encoding="utf-8").splitlines():
         try:
             r = json.loads(line)
         except ValueError:
             continue
-        if isinstance(r, dict) and isinstance(r.get("run"), int):
-            out[r["run"]] = r
+        if isinstance(r, dict):
+            yield r
+
+
+def read_records(path: str | Path) -> list[dict]:
+    """The records of a ``runs.jsonl`` (a line cut short by a crash is not a record), one
+    per run, in run order."""
+    out = {r["run"]: r for r in iter_records(path) if isinstance(r.get("run"), int)}
     return [out[k] for k in sorted(out)]
 
 

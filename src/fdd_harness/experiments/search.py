@@ -440,18 +440,10 @@ class _signals_deferred:
 def _read_records(path: Path) -> dict[tuple[str, int], dict]:
     from fdd_harness.experiments.sweep import _drop_partial_last_line
 
-    out: dict[tuple[str, int], dict] = {}
-    if not path.is_file():
-        return out
-    _drop_partial_last_line(path)
-    for line in path.read_text(encoding="utf-8").splitlines():
-        try:
-            r = json.loads(line)
-        except ValueError:
-            continue
-        if isinstance(r, dict) and r.get("sampler") in STREAMS and isinstance(r.get("run"), int):
-            out[(r["sampler"], r["run"])] = r
-    return out
+    if path.is_file():
+        _drop_partial_last_line(path)
+    return {(r["sampler"], r["run"]): r for r in rows.iter_records(path)
+            if r.get("sampler") in STREAMS and isinstance(r.get("run"), int)}
 
 
 def run_search(search_file: str | Path, out_dir: str | Path, *, workers: int | None = None,

@@ -517,28 +517,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-plots", action="store_true")
     p.set_defaults(func=_cmd_run)
 
-    p = sub.add_parser("sweep", help="Monte-Carlo sweep of a base scenario")
-    p.add_argument("file", metavar="FILE")
-    p.add_argument("--out", required=True, metavar="DIR")
-    p.add_argument("--workers", type=_workers, default=None,
-                   help="local processes (default: all cores)")
-    p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
-                   help="run on this Dask distributed scheduler instead")
-    p.add_argument("--resume", action="store_true",
-                   help="finish an interrupted sweep: only the runs not in runs.csv")
-    p.set_defaults(func=_cmd_sweep)
+    def batch(name: str, help_: str, file_metavar: str, resume_help: str, func) -> None:
+        p = sub.add_parser(name, help=help_)
+        p.add_argument("file", metavar=file_metavar)
+        p.add_argument("--out", required=True, metavar="DIR")
+        p.add_argument("--workers", type=_workers, default=None,
+                       help="local processes (default: all cores)")
+        p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                       help="run on this Dask distributed scheduler instead")
+        p.add_argument("--resume", action="store_true", help=resume_help)
+        p.set_defaults(func=func)
 
-    p = sub.add_parser("search", help="an optimiser hunts for the flights where a detector "
-                       "does worst (docs/search.md)")
-    p.add_argument("file", metavar="SPEC.yaml")
-    p.add_argument("--out", required=True, metavar="DIR")
-    p.add_argument("--workers", type=_workers, default=None,
-                   help="local processes (default: all cores)")
-    p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
-                   help="run on this Dask distributed scheduler instead")
-    p.add_argument("--resume", action="store_true",
-                   help="finish an interrupted search from its journal (same spec only)")
-    p.set_defaults(func=_cmd_search)
+    batch("sweep", "Monte-Carlo sweep of a base scenario", "FILE",
+          "finish an interrupted sweep: only the runs not in runs.csv", _cmd_sweep)
+    batch("search", "an optimiser hunts for the flights where a detector does worst "
+          "(docs/search.md)", "SPEC.yaml",
+          "finish an interrupted search from its journal (same spec only)", _cmd_search)
 
     p = sub.add_parser("replay", help="run the detectors over a recorded log (docs/replay.md"
                        " has the format; a run's timeseries.csv is one)")

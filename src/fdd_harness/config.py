@@ -14,10 +14,10 @@ import json
 import re
 from collections.abc import Callable, Collection
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import yaml
-from pydantic import BaseModel, ConfigDict, ValidationError
+from pydantic import AfterValidator, BaseModel, ConfigDict, ValidationError
 
 #: Documented limits (README "Limits"): what the tool accepts, and why.
 MAX_FILE_BYTES = 1_000_000  # a configuration file: far above any real one
@@ -205,3 +205,13 @@ def config_sha256(config: dict[str, Any]) -> str:
     """A stable hash of an effective configuration (sorted keys, compact JSON)."""
     text = json.dumps(config, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _yaml_file_name(v: str) -> str:
+    if not v.lower().endswith((".yaml", ".yml")):
+        raise ValueError("expected a .yaml scenario file")
+    return v
+
+
+#: A field naming a scenario file (a sweep's or a search's ``base``): .yaml or .yml.
+YamlFile = Annotated[str, AfterValidator(_yaml_file_name)]

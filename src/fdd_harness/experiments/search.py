@@ -30,7 +30,7 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import Field, ValidationError, field_validator, model_validator
 
-from fdd_harness.config import ConfigError, StrictModel, format_errors, read_yaml, shown
+from fdd_harness.config import ConfigError, StrictModel, YamlFile, format_errors, read_yaml, shown
 from fdd_harness.experiments import rows
 from fdd_harness.experiments.scenario import resolve_files, validate_mapping
 from fdd_harness.experiments.sweep import (
@@ -109,7 +109,7 @@ class Objective(StrictModel):
 
 class SearchSpec(StrictModel):
     name: str = Field(pattern=r"^[A-Za-z0-9_-]+$", max_length=100)
-    base: str
+    base: YamlFile
     seed: int = Field(0, ge=0, le=SEED_MAX)
     trials: int = Field(gt=0, le=MAX_TRIALS)
     sampler: Literal["tpe", "cmaes", "random"] = "tpe"
@@ -118,13 +118,6 @@ class SearchSpec(StrictModel):
     keep: int = Field(5, ge=1, le=100)
     baseline: bool = True
     batch: int = Field(4, ge=1, le=MAX_WORKERS)
-
-    @field_validator("base")
-    @classmethod
-    def _yaml_file(cls, v: str) -> str:
-        if not v.lower().endswith((".yaml", ".yml")):
-            raise ValueError("expected a .yaml scenario file")
-        return v
 
     @field_validator("space")
     @classmethod

@@ -22,9 +22,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from pydantic import Field, ValidationError, field_validator, model_validator
+from pydantic import Field, ValidationError, model_validator
 
-from fdd_harness.config import ConfigError, StrictModel, format_errors, read_yaml, shown
+from fdd_harness.config import ConfigError, StrictModel, YamlFile, format_errors, read_yaml, shown
 from fdd_harness.experiments import rows
 from fdd_harness.experiments.scenario import default_section, resolve_files, validate_mapping
 
@@ -54,18 +54,11 @@ class Dist(StrictModel):
 
 class SweepSpec(StrictModel):
     name: str = Field(pattern=r"^[A-Za-z0-9_-]+$")
-    base: str
+    base: YamlFile
     runs: int = Field(gt=0, le=MAX_RUNS)
     seed: int = Field(0, ge=0, le=2**63 - 1)
     vary: dict[str, Dist] = Field({}, max_length=100)
     capacity_threshold_db: float = -13.97
-
-    @field_validator("base")
-    @classmethod
-    def _yaml_file(cls, v: str) -> str:
-        if not v.lower().endswith((".yaml", ".yml")):
-            raise ValueError("expected a .yaml scenario file")
-        return v
 
 
 def _set_path(data: dict, path: str, value: Any) -> None:

@@ -52,7 +52,9 @@ def spec_file(tmp_path, **change):
 
 
 def table(out):
-    df = pd.read_csv(out / "trials.csv")
+    """trials.csv as its text, cell by cell (no dtype inferred: a column that one failed
+    trial leaves empty would read as floats, and a seed of 2**63 does not survive a float)."""
+    df = pd.read_csv(out / "trials.csv", dtype=str, keep_default_na=False)
     return df.drop(columns=[c for c in df.columns if c in TIMING or c.endswith("us_per_step")])
 
 
@@ -157,7 +159,7 @@ def test_killed_search_resumes_to_the_same_trials(reference, tmp_path):
     got, want = table(part), table(out)
     # the one trial a SIGKILL can catch while it is being asked (its values half-written in
     # the journal) has no values, as docs/search.md says; every other trial is the same
-    asked = got["reason"].astype("string").fillna("").str.contains("while it was being asked")
+    asked = got["reason"].str.contains("while it was being asked")
     assert asked.sum() <= 1
     if asked.any():
         assert (got.loc[asked, "status"] == "failed").all()

@@ -39,13 +39,12 @@ from pathlib import Path
 
 import yaml
 
-from fdd_harness.experiments.rows import read_records
 from fdd_harness.experiments.scenario import validate_mapping
 from fdd_harness.experiments.simulate import run_scenario, versions
 from fdd_harness.experiments.sweep import SweepInterrupted, run_sweep
-from fdd_harness.experiments.sweep_stats import scored_runs
 from fdd_harness.flight.plant import Plant
 from fdd_harness.output.record import atomic_write
+from fdd_harness.rows import read_records, scored_runs
 
 ROOT = Path(__file__).resolve().parents[1]
 PRESETS = ("paper", "robust")
@@ -471,7 +470,7 @@ def _fault_class(row) -> str:
 def reconfiguration(ctx: Ctx) -> str:
     import pandas as pd
 
-    from fdd_harness.experiments.rows import flatten
+    from fdd_harness.rows import flatten
     from fdd_harness.scoring import score_flights
 
     _, _, on_dir = ctx.sweep("reconfiguration", "reconfiguration_on")

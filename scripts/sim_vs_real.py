@@ -48,7 +48,7 @@ from fdd_harness.detectors import get, run_detector
 from fdd_harness.detectors.sequential import THRESHOLDS, SequentialSettings
 from fdd_harness.estimation.identify import FitCache, healthy_mask
 from fdd_harness.estimation.onboard import OnboardModel
-from fdd_harness.experiments.replay import log_from_table
+from fdd_harness.flight_log import log_from_table
 from fdd_harness.scoring import by_fault_type, score_run
 
 AIRSPEED_MPS = 20.0

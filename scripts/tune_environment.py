@@ -20,9 +20,8 @@ import yaml
 from tune_bank import sweeps_per_setting  # scripts/: the folder of this script
 
 from fdd_harness.config import ConfigError as ScenarioError
-from fdd_harness.experiments.rows import read_records
 from fdd_harness.experiments.sweep import load_sweep
-from fdd_harness.experiments.sweep_stats import scored_runs
+from fdd_harness.rows import read_records, scored_runs
 from fdd_harness.scoring import score_sweep
 
 #: the varied keys that name a condition (not the fault draw, not the estimator)

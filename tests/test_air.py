@@ -148,20 +148,21 @@ def test_bad_environment_and_schedule_values(tmp_path, case):
 
 def test_the_onboard_side_never_loads_the_plant():
     """The detectors' inputs are the measurements and the commands only: importing every
-    module of the detectors, the estimation, the replay and the ALFA import and benchmark
-    (in a fresh interpreter) loads no module of the truth side (``fdd_harness.flight``:
-    the plant, the air, the sensors) and not jsbsim."""
+    module of the detectors, the estimation, the flight log, the replay and the ALFA import
+    and benchmark (in a fresh interpreter) loads no module of the truth side
+    (``fdd_harness.flight``: the plant, the air, the sensors) and not jsbsim."""
     code = """
 import importlib, json, pkgutil, sys
 import fdd_harness.alfa, fdd_harness.detectors, fdd_harness.estimation
-mods = ["fdd_harness.experiments.replay"]
+mods = ["fdd_harness.experiments.replay", "fdd_harness.flight_log"]
 for pkg in (fdd_harness.alfa, fdd_harness.detectors, fdd_harness.estimation):
     mods += [f"{pkg.__name__}.{m.name}" for m in pkgutil.iter_modules(pkg.__path__)]
 for m in mods:
     importlib.import_module(m)
 fdd_harness.detectors.names()
 def truth():
-    return sorted(m for m in sys.modules if m == "jsbsim" or m.startswith("fdd_harness.flight"))
+    return sorted(m for m in sys.modules if m in ("jsbsim", "fdd_harness.flight")
+                  or m.startswith("fdd_harness.flight."))
 onboard = truth()
 import fdd_harness.flight.sensors  # the probe sees the truth side where it is loaded
 print(json.dumps([len(mods), onboard, truth()]))

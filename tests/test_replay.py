@@ -12,10 +12,11 @@ import pandas as pd
 import pytest
 import yaml
 
-from fdd_harness.experiments.replay import LogError, faults_from_true_mode, read_log, replay
+from fdd_harness.experiments.replay import faults_from_true_mode, replay
 from fdd_harness.experiments.scenario import validate_mapping
 from fdd_harness.experiments.simulate import exact_columns, run_scenario
 from fdd_harness.flight.plant import Plant
+from fdd_harness.flight_log import LogError, read_log
 from fdd_harness.output.record import write_columns
 from helpers import main_in_process
 

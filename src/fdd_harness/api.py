@@ -195,9 +195,9 @@ def replay(log: str | Path, scenario: Scenario | str | Path | Mapping[str, Any] 
     10 Hz, rates quantized, attitude at 2.6 Hz carried by the gyro, servo commands at 3 Hz,
     no air data, no elevator or throttle command), each slow topic's phase drawn from
     ``degrade_seed`` (recorded in the summary). Raises
-    :class:`fdd_harness.experiments.replay.LogError` for a log it cannot read."""
-    from fdd_harness.experiments.replay import read_log
+    :class:`fdd_harness.flight_log.LogError` for a log it cannot read."""
     from fdd_harness.experiments.replay import replay as _replay
+    from fdd_harness.flight_log import read_log
 
     scn = None if scenario is None else load_scenario(scenario, replay=True)
     src = str(scenario) if isinstance(scenario, (str, Path)) else scenario_file
@@ -220,12 +220,12 @@ def replay(log: str | Path, scenario: Scenario | str | Path | Mapping[str, Any] 
 
 
 def degrade_log(log, where: str, seed: int = 0):
-    """A read log (:class:`fdd_harness.experiments.replay.Log`) degraded to ALFA's logging,
+    """A read log (:class:`fdd_harness.flight_log.Log`) degraded to ALFA's logging,
     and what was done (for the summary)."""
     import pandas as pd
 
     from fdd_harness.alfa.degrade import degrade_to_alfa
-    from fdd_harness.experiments.replay import LogError, log_from_table
+    from fdd_harness.flight_log import LogError, log_from_table
 
     cols = log.columns()
     if log.true_mode is not None:
@@ -280,7 +280,7 @@ def identify(logs: list[str | Path], out: str | Path | None = None, *,
         healthy_mask,
         onsets_from_true_mode,
     )
-    from fdd_harness.experiments.replay import LogError, read_log
+    from fdd_harness.flight_log import LogError, read_log
 
     if not logs:
         raise ConfigError(["identify: no logs given; expected replay logs (LOG.csv ...)"])
@@ -441,53 +441,10 @@ def alfa_benchmark(alfa_dir: str | Path, out: str | Path | None = None, *,
     ``summary.json``, ``flights.csv``, ``flights.json``, ``declarations/`` and ``plots/``
     (docs/alfa.md). Returns the summary. ``settings``: :class:`fdd_harness.alfa.benchmark.
     BenchmarkSettings` fields."""
-    from pydantic import ValidationError
+    from fdd_harness.alfa.benchmark import benchmark
 
-    from fdd_harness.alfa.benchmark import BenchmarkSettings, run_benchmark
-    from fdd_harness.config import ConfigError, format_errors
-    from fdd_harness.output.record import replace_dir
-
-    try:
-        cfg = BenchmarkSettings.model_validate(dict(settings or {}))
-    except ValidationError as exc:
-        raise ConfigError(format_errors("benchmark settings", exc,
-                                        model=BenchmarkSettings)) from None
-    model = _per_axis_arx(onboard_model, "the ALFA detectors run on per_axis_arx")
-    target = _alfa_out(out, "alfa_benchmark")
-    if target is None:
-        return run_benchmark(alfa_dir, None, cfg, plots=False, onboard_model=model,
-                             progress=progress)
-    with replace_dir(target, "alfa_benchmark") as stage:
-        summary = run_benchmark(alfa_dir, stage, cfg, plots=plots, onboard_model=model,
-                                progress=progress)
-    return summary
-
-
-def _per_axis_arx(path: str | Path | None, expected: str):
-    """The per_axis_arx onboard model a file holds (None without a file); ConfigError naming
-    the file and its key, or its structure against ``expected``."""
-    from fdd_harness.config import ConfigError
-    from fdd_harness.estimation.onboard import load_onboard_model
-
-    if path is None:
-        return None
-    model = load_onboard_model(path)
-    if model.structure != "per_axis_arx":
-        raise ConfigError([f"{path}: structure {model.structure}: {expected}"])
-    return model
-
-
-def _alfa_out(out: str | Path | None, kind: str) -> Path | None:
-    """``out`` checked for an output of ``kind`` (None: no output), as an AlfaError."""
-    from fdd_harness.alfa.errors import AlfaError
-    from fdd_harness.output.record import OutputError, check_out_dir
-
-    if out is None:
-        return None
-    try:
-        return check_out_dir(out, kind)
-    except OutputError as exc:
-        raise AlfaError(exc.errors) from None
+    return benchmark(alfa_dir, out, onboard_model=onboard_model, settings=settings,
+                     plots=plots, progress=progress)
 
 
 def alfa_twin(alfa_dir: str | Path, out: str | Path | None = None, *,
@@ -500,30 +457,10 @@ def alfa_twin(alfa_dir: str | Path, out: str | Path | None = None, *,
     folder, or an earlier one of these, replaced whole) writes ``summary.json``. Returns the
     summary. ``onboard_model``: the ARX model file (default: identified on the flights the
     twin was calibrated on)."""
-    from fdd_harness.aircraft import load_aircraft
-    from fdd_harness.config import ConfigError
-    from fdd_harness.experiments import twin
-    from fdd_harness.output.record import replace_dir, write_json
+    from fdd_harness.experiments.twin import twin_to
 
-    aircraft = twin.DEFAULT_TWIN if aircraft is None else aircraft
-    craft = load_aircraft(aircraft)  # ConfigError naming the aircraft file
-    if not craft.spec.engine.fault_hook or "per_axis_arx" not in craft.spec.onboard_models:
-        raise ConfigError([f"aircraft {aircraft}: expected the twin of a real-log aircraft "
-                           "(an engine hook and a per_axis_arx onboard model in its "
-                           "aircraft.yaml), as carbonz_t28"])
-    model = _per_axis_arx(onboard_model, "the twin is compared with a per_axis_arx model")
-    target = _alfa_out(out, "alfa_twin")
-    summary = twin.twin_against_real(
-        alfa_dir, aircraft, model, progress=progress,
-        flights_per_type=twin.FLIGHTS_PER_TYPE if flights_per_type is None
-        else flights_per_type, seed=twin.TWIN_SEED if seed is None else seed)
-    if target is not None:
-        from fdd_harness.output.twin_report import plot_twin
-
-        with replace_dir(target, "alfa_twin") as stage:
-            write_json(stage / "summary.json", summary)
-            plot_twin(summary, stage / "plots")
-    return summary
+    return twin_to(alfa_dir, out, aircraft=aircraft, onboard_model=onboard_model,
+                   flights_per_type=flights_per_type, seed=seed, progress=progress)
 
 
 def online_detector(fdd: Mapping[str, Any] | None = None, *,

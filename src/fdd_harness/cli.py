@@ -57,7 +57,7 @@ def _emit(args: argparse.Namespace, doc, lines: Sequence[str]) -> None:
     """A command's result on standard output: its ``lines``, or with ``--json`` the one
     JSON document ``doc`` (NaN as null) and nothing else."""
     if getattr(args, "json", False):
-        from fdd_harness.output.record import json_ready
+        from fdd_harness.config import json_ready
 
         print(json.dumps(json_ready(doc), indent=2, allow_nan=False, default=_plain))
     else:
@@ -97,7 +97,7 @@ def _int_in(lo: int, hi: int, expected: str):
 
 
 def _workers(text: str) -> int:
-    from fdd_harness.experiments.sweep import MAX_WORKERS
+    from fdd_harness.experiments.batch import MAX_WORKERS
 
     return _int_in(1, MAX_WORKERS, f"1 to {MAX_WORKERS} processes")(text)
 
@@ -374,10 +374,11 @@ def _cmd_report(args: argparse.Namespace) -> int:
             written = sweep_plots(out, file)
         elif (out / "flights.json").is_file() and (out / "declarations").is_dir() and \
                 (out / "summary.json").is_file():
+            from fdd_harness.alfa.benchmark import reimported_log
             from fdd_harness.output.alfa_report import alfa_plots, check_alfa_files
 
             check_alfa_files(out)
-            written = alfa_plots(out, file)
+            written = alfa_plots(out, file, reimported_log)
         elif (out / "declarations.csv").is_file() and (out / "summary.json").is_file():
             from fdd_harness.output.report import replay_plots
 
@@ -408,7 +409,7 @@ def _cmd_replay(args: argparse.Namespace) -> int:
     from fdd_harness import api
     from fdd_harness.config import ConfigError
     from fdd_harness.detectors.base import InputsError
-    from fdd_harness.experiments.replay import LogError
+    from fdd_harness.flight_log import LogError
 
     scn, out = _scenario_and_out(args.scenario, args.out, "replay")
     try:
@@ -538,7 +539,7 @@ def _cmd_alfa_benchmark(args: argparse.Namespace) -> int:
     from fdd_harness.alfa.errors import AlfaError
     from fdd_harness.config import ConfigError, read_yaml
     from fdd_harness.detectors.base import InputsError
-    from fdd_harness.experiments.replay import LogError
+    from fdd_harness.flight_log import LogError
 
     try:
         settings = read_yaml(args.settings, "benchmark settings") if args.settings else None
@@ -721,11 +722,12 @@ def _cmd_identify(args: argparse.Namespace) -> int:
 
 
 def _run_batch(args: argparse.Namespace, kind: str, run: Callable[..., dict],
-               interrupted: type[Exception], noun: str, saved_in: str) -> dict | None:
+               noun: str) -> dict | None:
     """A sweep's or a search's run from the CLI: the file's kind checked, bad input as exit 2,
     an interruption said with the command that finishes it (then None). ``noun`` names what
-    was saved, ``saved_in`` the exception's attribute that says where."""
+    was saved."""
     from fdd_harness.config import ConfigError
+    from fdd_harness.experiments.batch import Interrupted
 
     try:
         _expect_kind(args.file, kind)
@@ -738,18 +740,18 @@ def _run_batch(args: argparse.Namespace, kind: str, run: Callable[..., dict],
                    resume=args.resume)
     except ConfigError as exc:
         raise UsageError(exc.errors) from None
-    except interrupted as exc:
+    except Interrupted as exc:
         extra = f" --scheduler {args.scheduler}" if args.scheduler else ""
         print(f"fdd-harness {kind}: interrupted: {exc.saved} of {exc.total} {noun} saved in "
-              f"{getattr(exc, saved_in)}; finish with: fdd-harness {kind} {args.file} --out "
+              f"{exc.where}; finish with: fdd-harness {kind} {args.file} --out "
               f"{args.out} --resume{extra}", file=sys.stderr)
         return None
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    from fdd_harness.experiments.sweep import SweepInterrupted, run_sweep
+    from fdd_harness.experiments.sweep import run_sweep
 
-    s = _run_batch(args, "sweep", run_sweep, SweepInterrupted, "runs", "csv_path")
+    s = _run_batch(args, "sweep", run_sweep, "runs")
     if s is None:
         return EXIT_INTERRUPTED
     _emit(args, s, [f"sweep {s['sweep']}: {s['runs']} runs ({s['ok']} ok, {s['lost']} lost, "
@@ -759,9 +761,9 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _cmd_search(args: argparse.Namespace) -> int:
-    from fdd_harness.experiments.search import SearchInterrupted, run_search
+    from fdd_harness.experiments.search import run_search
 
-    s = _run_batch(args, "search", run_search, SearchInterrupted, "trials", "out")
+    s = _run_batch(args, "search", run_search, "trials")
     if s is None:
         return EXIT_INTERRUPTED
     obj = s["objective"]

@@ -12,6 +12,7 @@ from __future__ import annotations
 import difflib
 import hashlib
 import json
+import math
 import re
 import types
 import typing
@@ -307,6 +308,18 @@ def read_yaml(path: str | Path, what: str = "a scenario or sweep file") -> Any:
 
 def file_sha256(path: str | Path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def json_ready(x: Any) -> Any:
+    """NaN and infinities become null, at any depth: a JSON file of it stays valid JSON (every
+    JSON file and line the tool writes goes through this)."""
+    if isinstance(x, dict):
+        return {k: json_ready(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [json_ready(v) for v in x]
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x
 
 
 def config_sha256(config: dict[str, Any]) -> str:

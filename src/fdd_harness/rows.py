@@ -17,6 +17,9 @@ from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import Any
 
+from fdd_harness.config import json_ready
+from fdd_harness.scoring import SCORED
+
 #: Per-fault columns ``f{j}_{field}`` of runs.csv: the scoring contract's per-fault fields
 #: (the first declaration flattened to its mode and start).
 #: a search's trial records (one JSON line each) and the streams they belong to: the
@@ -155,8 +158,6 @@ def read_records(path: str | Path) -> list[dict]:
 
 def dumps(rec: dict) -> str:
     """One record as one line of ``runs.jsonl``."""
-    from fdd_harness.output.record import json_ready
-
     return json.dumps(json_ready(rec), allow_nan=False, separators=(",", ":"))
 
 
@@ -165,3 +166,42 @@ def read_trials(path: Path) -> dict[tuple[str, int], dict]:
     touched)."""
     return {(r["sampler"], r["run"]): r for r in iter_records(path)
             if r.get("sampler") in STREAMS and isinstance(r.get("run"), int)}
+
+
+#: A compared detector keeps its scores when the flight flew and only the primary failed.
+PRIMARY_FAILURES = ("estimator", "detector")
+
+
+def scored_runs(records: list[dict], detector: str | None = None) -> list[dict[str, Any]]:
+    """The records as the scored runs :func:`score_sweep` takes, for the primary detector
+    (``detector`` None) or a compared one (its name). A run counts as failed when the
+    flight or that detector failed."""
+    out = []
+    for rec in records:
+        name = rec.get("primary") if detector is None else detector
+        det = (rec.get("detectors") or {}).get(name) or {}
+        r: dict[str, Any] = {"run": rec["run"], "seed": rec["seed"], "status": rec["status"],
+                             "reason": rec.get("reason") or "",
+                             "reason_kind": rec.get("reason_kind"), **rec.get("values", {})}
+        r.update({k: v for k, v in det.items() if k not in ("status", "reason")})
+        r["detector_status"] = det.get("status")
+        if r["status"] in SCORED and det.get("status") not in (None, "ok"):
+            r["status"] = "failed"
+            r["reason"] = f"detector {detector or name or 'primary'} failed"
+        elif (detector is not None and rec.get("status") == "failed"
+              and rec.get("reason_kind") in PRIMARY_FAILURES and det.get("status") == "ok"):
+            r["status"], r["reason"] = "ok", ""  # the primary failed, not the flight
+        faults = []
+        for f in det.get("faults") or []:
+            f = dict(f)
+            first = f.get("first_declaration")
+            f["first_declaration"] = None if not first else {"mode": first.get("mode"),
+                                                             "start_s": first.get("start_s")}
+            if f.get("declared_at_onset") is None:
+                f["declared_at_onset"] = "none"
+            faults.append(f)
+        r["faults"] = faults
+        r["overlaps"] = [dict(o) for o in det.get("overlaps") or []]
+        r["flight"] = rec.get("flight")
+        out.append(r)
+    return out

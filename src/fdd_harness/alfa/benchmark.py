@@ -37,11 +37,17 @@ from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
-from pydantic import Field
+from pydantic import Field, ValidationError
 
+from fdd_harness.alfa.calibration import load_calibration
 from fdd_harness.alfa.errors import AlfaError
-from fdd_harness.alfa.importer import ImportedFlight, import_folder, write_flights_json
-from fdd_harness.config import StrictModel
+from fdd_harness.alfa.importer import (
+    ImportedFlight,
+    import_flight,
+    import_folder,
+    write_flights_json,
+)
+from fdd_harness.config import ConfigError, StrictModel, format_errors, json_ready
 from fdd_harness.detectors import registry
 from fdd_harness.detectors.base import Record, run_detector
 from fdd_harness.detectors.rls import RlsSettings
@@ -51,8 +57,9 @@ from fdd_harness.estimation.identify import (
     FitCache,
     healthy_mask,
 )
-from fdd_harness.estimation.onboard import OnboardModel
-from fdd_harness.experiments.replay import log_from_table
+from fdd_harness.estimation.onboard import OnboardModel, load_onboard_model
+from fdd_harness.flight_log import log_from_table
+from fdd_harness.output.record import OutputError, atomic_write, check_out_dir, replace_dir
 from fdd_harness.progress import Progress
 from fdd_harness.scoring import (
     by_fault_type,
@@ -473,8 +480,6 @@ def declarations_csv(f: Flight, runs: Mapping[str, Mapping[str, Mapping[str, Any
 def write_outputs(out: Path, summary: Mapping[str, Any], fl: Sequence[Flight], runs,
                   plots: bool, calibration_path) -> None:
     """The benchmark's files into the folder ``out`` (module docstring)."""
-    from fdd_harness.output.record import atomic_write, json_ready
-
     def text(path: Path, body: str) -> None:
         atomic_write(path, lambda p: p.write_text(body, encoding="utf-8"))
 
@@ -497,3 +502,68 @@ def write_outputs(out: Path, summary: Mapping[str, Any], fl: Sequence[Flight], r
                 {d: per[f.name]["result"].declared_modes for d, per in runs.items()},
                 model_saw_flight=saw[f.name])
         alfa_report.failure_type_figures(out / "plots", summary)
+
+
+def reimported_log(data: str | None, record: Mapping[str, Any], rows: int,
+                   calibration: str | None):
+    """A benchmark flight's log (a table) imported again, with the benchmark's calibration
+    file, from the summary's data folder, when that folder still holds the flight and it
+    imports to the same rows; else None. A redraw of the figures draws the measured states
+    from it (:func:`fdd_harness.output.alfa_report.alfa_plots`)."""
+    if not data:
+        return None
+    folder = Path(data) / str(record.get("sequence", record["flight"]))
+    if not folder.is_dir():
+        return None
+    try:
+        cal = load_calibration(calibration if calibration and Path(calibration).is_file()
+                               else None)
+        log = import_flight(folder, cal).log
+    except (AlfaError, OSError, ValueError):
+        return None
+    return log if len(log) == rows else None
+
+
+def benchmark(alfa_dir: str | Path, out: str | Path | None = None, *,
+              onboard_model: str | Path | None = None,
+              settings: Mapping[str, Any] | None = None, plots: bool = True,
+              progress=None) -> dict[str, Any]:
+    """The benchmark as the API and the command line run it (:func:`fdd_harness.api.
+    alfa_benchmark`): ``settings`` validated, ``onboard_model`` a per-axis ARX model file or
+    None (identified leave one flight out), ``out`` checked and replaced whole at the end
+    (nothing half-written), or None for the summary alone."""
+    try:
+        cfg = BenchmarkSettings.model_validate(dict(settings or {}))
+    except ValidationError as exc:
+        raise ConfigError(format_errors("benchmark settings", exc,
+                                        model=BenchmarkSettings)) from None
+    model = per_axis_arx(onboard_model, "the ALFA detectors run on per_axis_arx")
+    target = checked_out(out, "alfa_benchmark")
+    if target is None:
+        return run_benchmark(alfa_dir, None, cfg, plots=False, onboard_model=model,
+                             progress=progress)
+    with replace_dir(target, "alfa_benchmark") as stage:
+        summary = run_benchmark(alfa_dir, stage, cfg, plots=plots, onboard_model=model,
+                                progress=progress)
+    return summary
+
+
+def per_axis_arx(path: str | Path | None, expected: str):
+    """The per_axis_arx onboard model a file holds (None without a file); ConfigError naming
+    the file and its key, or its structure against ``expected``."""
+    if path is None:
+        return None
+    model = load_onboard_model(path)
+    if model.structure != "per_axis_arx":
+        raise ConfigError([f"{path}: structure {model.structure}: {expected}"])
+    return model
+
+
+def checked_out(out: str | Path | None, kind: str) -> Path | None:
+    """``out`` checked for an output of ``kind`` (None: no output), as an AlfaError."""
+    if out is None:
+        return None
+    try:
+        return check_out_dir(out, kind)
+    except OutputError as exc:
+        raise AlfaError(exc.errors) from None

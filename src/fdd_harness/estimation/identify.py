@@ -2,7 +2,7 @@
 the healthy parts of flight logs (docs/alfa.md, "Identification").
 
 A log here is its named columns (a mapping of equal-length arrays, as
-:meth:`fdd_harness.experiments.replay.Log.columns` gives them) with its failures (each with
+:meth:`fdd_harness.flight_log.Log.columns` gives them) with its failures (each with
 ``onset_s``: from the import's ``flights.json`` or the first sample of each fault window of
 the log's ``true_mode``). Each axis is fitted by equation-error least squares
 (``numpy.linalg.lstsq``): the unique best one-step predictor, no iteration, no starting

@@ -260,10 +260,10 @@ def _part_spec(part: Part) -> tuple[dict[str, Any], dict[str, Any], Path]:
         spec["seed"] = part.seed
     spec["vary"] = {**(spec.get("vary") or {}), **copy.deepcopy(dict(part.vary))}
     base = resolve_files(read_yaml(base_path), base_path.parent)
-    from fdd_harness.experiments.sweep import _set_path
+    from fdd_harness.experiments.scenario import set_path
 
     for k, v in part.set.items():
-        _set_path(base, k, copy.deepcopy(v))
+        set_path(base, k, copy.deepcopy(v))
     if part.base is not None and "seed" not in spec["vary"]:  # a flight at its own seed
         spec["vary"]["seed"] = {"linspace": [base["seed"], base["seed"]]}
     return spec, base, base_path
@@ -385,7 +385,7 @@ def entry_from_scores(scores: Mapping[str, Any], us_per_step: float | None) -> d
 def score_detector(parts: Sequence[tuple[list[dict], str]], name: str) -> dict[str, Any]:
     """One detector over a suite's parts (each: its run records and its primary's name),
     scored by the referee as one set of runs."""
-    from fdd_harness.experiments.sweep_stats import scored_runs
+    from fdd_harness.rows import scored_runs
     from fdd_harness.scoring import score_sweep
 
     runs: list[dict] = []
@@ -472,10 +472,10 @@ def run_bench(out: str | Path, *, suite: str = "quick", suites: Sequence[Suite] 
     :func:`load_settings_files`' output. Bad input is a :class:`ConfigError` before any
     flight; an interrupt a :class:`~fdd_harness.experiments.sweep.SweepInterrupted`
     (finish with ``resume``)."""
-    from fdd_harness import __version__
-    from fdd_harness.experiments import rows
+    from fdd_harness import __version__, rows
+    from fdd_harness.experiments.batch import MAX_WORKERS
     from fdd_harness.experiments.simulate import versions
-    from fdd_harness.experiments.sweep import MAX_WORKERS, run_sweep
+    from fdd_harness.experiments.sweep import run_sweep
     from fdd_harness.output.bench_report import write_report
     from fdd_harness.output.record import write_json, write_marker
 
@@ -568,7 +568,7 @@ def run_bench(out: str | Path, *, suite: str = "quick", suites: Sequence[Suite] 
 
 def _bench_alfa(out: Path, alfa_dir: Path, names: list[str], results: dict,
                 suite_info: dict, say) -> tuple[dict, dict]:
-    from fdd_harness import api
+    from fdd_harness.alfa.benchmark import benchmark
     from fdd_harness.alfa.errors import AlfaError
 
     folder = out / "runs" / ALFA_SUITE
@@ -579,7 +579,7 @@ def _bench_alfa(out: Path, alfa_dir: Path, names: list[str], results: dict,
         say(f"bench: {ALFA_SUITE} ({alfa_dir})")
         folder.parent.mkdir(parents=True, exist_ok=True)
         try:
-            summary = api.alfa_benchmark(alfa_dir, folder, plots=False)
+            summary = benchmark(alfa_dir, folder, plots=False)
         except AlfaError as exc:
             raise ConfigError(list(getattr(exc, "errors", [str(exc)]))) from None
     for n, e in _alfa_entries(summary, names).items():

@@ -629,3 +629,27 @@ def resolve_files(data: dict, base_dir: str | Path) -> dict:
 
 __all__ = ["KINDS", "ConfigError", "Scenario", "config_sha256",
            "file_sha256", "load_scenario", "shown", "validate_mapping"]
+
+
+def set_path(data: dict, path: str, value: Any) -> None:
+    """Set ``value`` at the dotted ``path`` (``faults.0.start_s``) of a scenario mapping; a
+    section the mapping leaves at its defaults is filled with those first. A path that does
+    not exist is a :class:`KeyError` saying where it stops."""
+    keys = path.split(".")
+    node: Any = data
+    for i, key in enumerate(keys):
+        last = i == len(keys) - 1
+        if isinstance(node, list):
+            if not key.isdigit() or int(key) >= len(node):
+                raise KeyError(f"{'.'.join(keys[:i]) or '(top)'} has {len(node)} entries; "
+                               f"{key!r} is not one of them")
+            key = int(key)
+        elif not isinstance(node, dict):
+            raise KeyError(f"{'.'.join(keys[:i])} is not a mapping or list")
+        if last:
+            node[key] = value
+        else:
+            if isinstance(node, dict) and node.get(key) is None:
+                # a section the base leaves at its defaults: merge into those
+                node[key] = default_section(keys[: i + 1])
+            node = node[key]

@@ -19,6 +19,7 @@ import json
 import math
 import numbers
 import os
+import shutil
 import signal
 import threading
 import time
@@ -27,29 +28,42 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
+import yaml
 from pydantic import Field, ValidationError, field_validator, model_validator
 
+from fdd_harness import rows
 from fdd_harness.config import (
     ConfigError,
     StrictModel,
     YamlFile,
     closest,
+    file_sha256,
     format_errors,
     read_yaml,
     shown,
 )
-from fdd_harness.experiments import rows
-from fdd_harness.experiments.rows import STREAMS, TRIALS_JSONL
-from fdd_harness.experiments.scenario import resolve_files, validate_mapping
-from fdd_harness.experiments.sweep import (
+from fdd_harness.experiments.batch import (
     MAX_WORKERS,
+    Interrupted,
     RecordLog,
-    _lock,
-    _set_path,
+    drop_partial_last_line,
     executor,
+    lock,
     write_table,
 )
+from fdd_harness.experiments.scenario import resolve_files, set_path, validate_mapping
+from fdd_harness.experiments.simulate import run_scenario, versions
+from fdd_harness.output.record import (
+    OutputError,
+    atomic_write,
+    check_out_dir,
+    read_marker,
+    write_json,
+    write_marker,
+)
 from fdd_harness.progress import Progress
+from fdd_harness.rows import STREAMS, TRIALS_JSONL, scored_runs
+from fdd_harness.scoring import SCORED, score_flights, score_sweep
 
 MAX_TRIALS = 10_000
 SAMPLERS = ("tpe", "cmaes", "random")
@@ -137,12 +151,13 @@ class SearchSpec(StrictModel):
         return v
 
 
-class SearchInterrupted(Exception):
-    """Ctrl-C or SIGTERM during a search: what was saved, and how to finish it."""
+class SearchInterrupted(Interrupted):
+    """Ctrl-C or SIGTERM during a search: what was saved (in the folder ``out``)."""
 
     def __init__(self, saved: int, total: int, out: Path) -> None:
-        super().__init__(f"{saved} of {total} trials saved in {out / TRIALS_CSV}")
-        self.saved, self.total, self.out = saved, total, out
+        super().__init__(saved, total, out, f"{saved} of {total} trials saved in "
+                         f"{out / TRIALS_CSV}")
+        self.out = out
 
 
 class Search:
@@ -188,13 +203,13 @@ class Search:
                                   "(the run's seed)")
                 continue
             try:
-                _set_path(copy.deepcopy(self.base), key, None)
+                set_path(copy.deepcopy(self.base), key, None)
             except KeyError as exc:
                 errors.append(f"{where}: no such field in the base scenario ({exc.args[0]})")
                 continue
             for value in param.ends():
                 data = copy.deepcopy(self.base)
-                _set_path(data, key, copy.deepcopy(value))
+                set_path(data, key, copy.deepcopy(value))
                 try:
                     validate_mapping(data, "x", allow_zero_noise=True)
                 except ConfigError as exc:
@@ -213,7 +228,7 @@ class Search:
         data = copy.deepcopy(self.base)
         for key in self.paths:
             try:
-                _set_path(data, key, copy.deepcopy(values[key]))
+                set_path(data, key, copy.deepcopy(values[key]))
             except KeyError:
                 values[key] = None
         data["seed"] = int(seed)
@@ -250,8 +265,6 @@ def check_objective(search: Search) -> float | None:
     """Fly the base scenario once (not a trial) and check that the objective's path is in
     its summary and holds a number, a boolean or null; returns the base's value. A
     :class:`ConfigError` naming ``objective`` otherwise."""
-    from fdd_harness.experiments.simulate import run_scenario
-
     obj = search.spec.objective
     scn = validate_mapping(search.base, str(search.base_path), allow_zero_noise=True)
     summary = run_scenario(scn).summary
@@ -320,8 +333,6 @@ def value_of(obj: Objective, rec: dict) -> float | None:
 def run_trial(task: dict) -> dict:
     """One trial to its record (top level: picklable for processes and Dask): the sweep
     record of the run plus ``trial``, ``sampler`` and the raw objective value."""
-    from fdd_harness.experiments.simulate import run_scenario
-
     t0 = time.perf_counter()
     extra = {"trial": task["run"], "sampler": task["sampler"]}
     try:
@@ -342,7 +353,7 @@ def _seed(seed: int, stream: int, n: int) -> int:
 
 
 def _sampler(kind: str, seed: int):
-    import optuna
+    import optuna  # optuna loads late, on purpose, here and below: only a search needs it
 
     if kind == "tpe":
         return optuna.samplers.TPESampler(seed=seed, multivariate=True)
@@ -457,10 +468,8 @@ class _signals_deferred:
 
 
 def _read_records(path: Path) -> dict[tuple[str, int], dict]:
-    from fdd_harness.experiments.sweep import _drop_partial_last_line
-
     if path.is_file():
-        _drop_partial_last_line(path)
+        drop_partial_last_line(path)
     return rows.read_trials(path)
 
 
@@ -470,8 +479,6 @@ def run_search(search_file: str | Path, out_dir: str | Path, *, workers: int | N
     """Run (or, with ``resume``, finish) a search; returns its summary. Raises
     :class:`ConfigError` for bad input before any trial, :class:`SearchInterrupted` on
     Ctrl-C."""
-    from fdd_harness.output.record import OutputError, check_out_dir, read_marker
-
     if workers is not None and not 1 <= workers <= MAX_WORKERS:
         raise ConfigError([f"--workers: {workers}: expected 1 to {MAX_WORKERS} processes"])
     search = Search(search_file)
@@ -501,19 +508,17 @@ def run_search(search_file: str | Path, out_dir: str | Path, *, workers: int | N
             if out.exists():
                 _clear_outputs(out)
         out.mkdir(parents=True, exist_ok=True)
-        lock = _lock(out)  # one search at a time in a folder
+        held = lock(out)  # one search at a time in a folder
         try:
             return _run(search, out, base_value, runner, slots, progress)
         finally:
-            os.close(lock)
+            os.close(held)
     except BaseException:
         runner.close(now=True)
         raise
 
 
 def _run(search: Search, out: Path, base_value, runner, slots: int, progress) -> dict:
-    from fdd_harness.output.record import write_json, write_marker
-
     spec = search.spec
     write_marker(out, "search", search_sha256=search.sha256, search_file=str(search.path),
                  base_value=base_value)
@@ -554,7 +559,7 @@ def _run(search: Search, out: Path, base_value, runner, slots: int, progress) ->
                         flown=saved - initial)
     summary["worst"] = write_worst(search, ordered, out)
     write_json(out / "summary.json", summary)
-    from fdd_harness.output.search_report import search_plots
+    from fdd_harness.output.search_report import search_plots  # matplotlib late, on purpose
 
     search_plots(out)
     return summary
@@ -644,8 +649,6 @@ def _flatten(rec: dict) -> dict[str, Any]:
 
 
 def _clear_outputs(out: Path) -> None:
-    import shutil
-
     for name in (TRIALS_CSV, TRIALS_JSONL, "summary.json", JOURNAL):
         (out / name).unlink(missing_ok=True)
     for sub in ("plots", "worst"):
@@ -679,10 +682,6 @@ def ranked(records: list[dict], direction: str) -> list[dict]:
 
 def write_worst(search: Search, records: list[dict], out: Path) -> list[dict]:
     """``worst/01.yaml``...: the ``keep`` worst trials as complete scenarios."""
-    import yaml
-
-    from fdd_harness.output.record import atomic_write
-
     spec = search.spec
     folder = out / "worst"
     folder.mkdir(exist_ok=True)
@@ -711,8 +710,6 @@ def stream_rates(records: list[dict]) -> dict[str, Any]:
     The random baseline's rates estimate the space's; the optimiser's are of the flights it
     chose. A trial that flew without its detector's scores (none in a real search) is left
     out."""
-    from fdd_harness.experiments.sweep_stats import scored_runs
-    from fdd_harness.scoring import SCORED, score_flights, score_sweep
 
     scored = [r for r in records if r.get("status") not in SCORED
               or (r.get("detectors") or {}).get(r.get("primary"))]
@@ -732,8 +729,6 @@ def stream_rates(records: list[dict]) -> dict[str, Any]:
 
 def summarise(search: Search, records: list[dict], *, wall_s: float,
               base_value: float | None, flown: int) -> dict[str, Any]:
-    from fdd_harness.config import file_sha256
-    from fdd_harness.experiments.simulate import versions
 
     spec = search.spec
     direction = spec.objective.direction

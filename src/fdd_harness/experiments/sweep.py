@@ -9,31 +9,56 @@ on where or in which order it ran.
 from __future__ import annotations
 
 import copy
-import csv
 import hashlib
 import json
 import os
-import signal
-import threading
+import shutil
 import time
 from collections.abc import Callable, Iterable
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
 from pydantic import Field, ValidationError, model_validator
 
-from fdd_harness.config import ConfigError, StrictModel, YamlFile, format_errors, read_yaml, shown
-from fdd_harness.experiments import rows
-from fdd_harness.experiments.scenario import default_section, resolve_files, validate_mapping
+from fdd_harness import rows
+from fdd_harness.config import (
+    ConfigError,
+    StrictModel,
+    YamlFile,
+    file_sha256,
+    format_errors,
+    read_yaml,
+    shown,
+)
+from fdd_harness.experiments.batch import (
+    MAX_WORKERS,
+    POOL_RESTARTS,
+    DaskRunner,
+    Interrupted,
+    LocalRunner,
+    RecordLog,
+    drop_partial_last_line,
+    lock,
+    write_table,
+)
+from fdd_harness.experiments.scenario import resolve_files, set_path, validate_mapping
+from fdd_harness.experiments.simulate import run_scenario, versions
+from fdd_harness.experiments.sweep_stats import summarise
+from fdd_harness.output.record import (
+    OutputError,
+    check_out_dir,
+    read_marker,
+    write_json,
+    write_marker,
+)
 from fdd_harness.progress import Progress
+from fdd_harness.scoring import overlap_windows
 
 ScenarioError = ConfigError
 
-POOL_RESTARTS = 2  # a local worker process that dies: its runs go to a fresh pool
 MAX_RUNS = 10_000  # runs in one sweep (documented limit)
-MAX_WORKERS = 256
-SCHEDULER_TIMEOUT_S = 5.0
 
 
 class Dist(StrictModel):
@@ -61,27 +86,6 @@ class SweepSpec(StrictModel):
     capacity_threshold_db: float = -13.97
 
 
-def _set_path(data: dict, path: str, value: Any) -> None:
-    keys = path.split(".")
-    node: Any = data
-    for i, key in enumerate(keys):
-        last = i == len(keys) - 1
-        if isinstance(node, list):
-            if not key.isdigit() or int(key) >= len(node):
-                raise KeyError(f"{'.'.join(keys[:i]) or '(top)'} has {len(node)} entries; "
-                               f"{key!r} is not one of them")
-            key = int(key)
-        elif not isinstance(node, dict):
-            raise KeyError(f"{'.'.join(keys[:i])} is not a mapping or list")
-        if last:
-            node[key] = value
-        else:
-            if isinstance(node, dict) and node.get(key) is None:
-                # a section the base leaves at its defaults: merge into those
-                node[key] = default_section(keys[: i + 1])
-            node = node[key]
-
-
 def load_sweep(path: str | Path) -> tuple[SweepSpec, list[dict]]:
     """Validate a sweep file and expand it into one run description per run."""
     path = Path(path)
@@ -103,7 +107,7 @@ def load_sweep(path: str | Path) -> tuple[SweepSpec, list[dict]]:
     errors: list[str] = []
     for key in spec.vary:  # every varied path must exist in the base (or be a field to set)
         try:
-            _set_path(copy.deepcopy(base), key, None)
+            set_path(copy.deepcopy(base), key, None)
         except KeyError as exc:
             errors.append(f"{path}: vary.{key[:80]}: no such field in the base scenario "
                           f"({exc.args[0]})")
@@ -126,7 +130,7 @@ def load_sweep(path: str | Path) -> tuple[SweepSpec, list[dict]]:
                 # a copy: later paths (faults.0.start_s) must not edit the shared choice
                 v = copy.deepcopy(dist.choice[int(draw.integers(len(dist.choice)))])
             try:
-                _set_path(data, key, v)
+                set_path(data, key, v)
             except KeyError:  # an earlier choice removed it (a fault-free run, say)
                 v = None
             values[key] = v
@@ -151,10 +155,8 @@ def load_sweep(path: str | Path) -> tuple[SweepSpec, list[dict]]:
 
 
 def run_one(run: dict) -> dict:
-    """One run to its record (:mod:`fdd_harness.experiments.rows`; top level: picklable for
+    """One run to its record (:mod:`fdd_harness.rows`; top level: picklable for
     processes and Dask)."""
-    from fdd_harness.experiments.simulate import run_scenario
-
     t0 = time.perf_counter()
     try:
         scn = validate_mapping(run["scenario"], f"run {run['run']}", allow_zero_noise=True)
@@ -176,184 +178,17 @@ def detector_names(runs: list[dict]) -> list[str]:
 
 
 def _n_overlaps(run: dict) -> int:
-    from types import SimpleNamespace
-
-    from fdd_harness.scoring import overlap_windows
-
     fs = [SimpleNamespace(**{k: f.get(k) for k in ("surface", "start_s", "end_s")})
           for f in run["scenario"].get("faults") or []]
     return len(overlap_windows(fs))
 
 
 def columns(spec: SweepSpec, runs: list[dict]) -> list[str]:
-    """runs.csv's columns (:func:`fdd_harness.experiments.rows.columns`)."""
+    """runs.csv's columns (:func:`fdd_harness.rows.columns`)."""
     n_faults = max(len(r["scenario"].get("faults") or []) for r in runs)
     n_over = max(_n_overlaps(r) for r in runs)
     return rows.columns([k for k in spec.vary if k != "seed"], n_faults, n_over,
                         detector_names(runs))
-
-
-def _worker_init(parent_pid: int) -> None:
-    """In each local worker: leave Ctrl-C to the parent (which stops the pool), and die
-    with the parent whatever kills it (PR_SET_PDEATHSIG on Linux, and a watchdog)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        import ctypes
-
-        libc = ctypes.CDLL(None, use_errno=True)
-        libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
-    except (OSError, AttributeError):
-        pass
-
-    def watch() -> None:
-        while True:
-            if os.getppid() != parent_pid:
-                os._exit(1)
-            time.sleep(0.5)
-
-    threading.Thread(target=watch, daemon=True).start()
-
-
-class LocalRunner:
-    """Runs tasks on one local process pool kept for the runner's life (a search submits
-    batch after batch; starting workers costs seconds). If a worker process dies (the pool
-    breaks), the tasks it took down go to a fresh pool, each at most ``POOL_RESTARTS + 1``
-    times in all; then its result is None. ``close(now=True)`` stops the workers at once."""
-
-    def __init__(self, workers: int) -> None:
-        self.workers, self.pool = workers, None
-        self._tasks: dict[int, tuple[Callable, Any, int]] = {}  # ticket: (fn, arg, tries)
-        self._futures: dict[Any, int] = {}
-        self._next = 0
-
-    def _start(self) -> None:
-        from concurrent.futures import ProcessPoolExecutor
-        from multiprocessing import get_context
-
-        # the workers start with Ctrl-C ignored (a terminal sends it to the whole process
-        # group, and a worker still importing would print a traceback): the parent stops
-        # them
-        previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
-        try:
-            self.pool = ProcessPoolExecutor(max_workers=self.workers,
-                                            mp_context=get_context("spawn"),
-                                            initializer=_worker_init, initargs=(os.getpid(),))
-        finally:
-            signal.signal(signal.SIGINT, previous)
-
-    def _send(self, ticket: int) -> None:
-        if self.pool is None:
-            self._start()
-        fn, arg, tries = self._tasks[ticket]
-        self._tasks[ticket] = (fn, arg, tries + 1)
-        self._futures[self.pool.submit(fn, arg)] = ticket
-
-    def submit(self, fn: Callable, arg: Any) -> int:
-        ticket = self._next
-        self._next += 1
-        self._tasks[ticket] = (fn, arg, 0)
-        self._send(ticket)
-        return ticket
-
-    def wait(self, tickets: Iterable[int]) -> list[tuple[int, Any]]:
-        """Block until at least one task is done; its (ticket, result) pairs."""
-        from concurrent.futures import FIRST_COMPLETED
-        from concurrent.futures import wait as wait_futures
-        from concurrent.futures.process import BrokenProcessPool
-
-        del tickets  # every task in flight is waited on
-        done, _ = wait_futures(list(self._futures), return_when=FIRST_COMPLETED)
-        out, broken = [], []
-        for fut in done:
-            ticket = self._futures.pop(fut)
-            try:
-                out.append((ticket, fut.result()))
-            except BrokenProcessPool:
-                broken.append(ticket)
-            else:
-                del self._tasks[ticket]
-        if broken:  # every future of the broken pool fails: resend them all
-            broken += [self._futures.pop(f) for f in list(self._futures)]
-            _stop_pool(self.pool)
-            self.pool = None
-            for ticket in sorted(broken):
-                if self._tasks[ticket][2] > POOL_RESTARTS:
-                    del self._tasks[ticket]
-                    out.append((ticket, None))
-                else:
-                    self._send(ticket)
-        return out
-
-    def close(self, now: bool = False) -> None:
-        if self.pool is not None:
-            if now:
-                _stop_pool(self.pool)
-            else:
-                self.pool.shutdown(wait=True)
-            self.pool = None
-
-
-class DaskRunner:
-    """Runs tasks on a Dask cluster (connected at once: an unreachable scheduler is a
-    :class:`ScenarioError` within ``SCHEDULER_TIMEOUT_S``)."""
-
-    def __init__(self, scheduler: str) -> None:
-        from distributed import Client
-
-        if not isinstance(scheduler, str) or "://" not in scheduler:
-            raise ScenarioError([f"--scheduler: {shown(scheduler)}: expected an address like "
-                                 "tcp://127.0.0.1:8786"])
-        try:
-            self.client = Client(scheduler, timeout=f"{SCHEDULER_TIMEOUT_S}s")
-        except Exception as exc:  # refused, unreachable, or something that is not Dask
-            raise ScenarioError([f"--scheduler: {shown(scheduler)}: no Dask scheduler "
-                                 f"answered there within {SCHEDULER_TIMEOUT_S:g} s "
-                                 f"({type(exc).__name__}); expected a running `dask "
-                                 "scheduler` at that address"]) from None
-        self._futures: dict[int, Any] = {}
-        self._next = 0
-
-    def submit(self, fn: Callable, arg: Any) -> int:
-        ticket = self._next
-        self._next += 1
-        self._futures[ticket] = self.client.submit(fn, arg, pure=False, retries=2)
-        return ticket
-
-    def wait(self, tickets: Iterable[int]) -> list[tuple[int, Any]]:
-        from distributed import wait as wait_futures
-
-        del tickets
-        wait_futures(list(self._futures.values()), return_when="FIRST_COMPLETED")
-        out = []
-        for ticket, fut in list(self._futures.items()):
-            if fut.done():
-                del self._futures[ticket]
-                out.append((ticket, fut.result()))
-        return out
-
-    def close(self, now: bool = False) -> None:
-        if now:
-            for fut in self._futures.values():
-                fut.cancel()
-        self.client.close()
-
-
-def executor(workers: int, scheduler: str | None = None) -> LocalRunner | DaskRunner:
-    """Where runs go: a Dask cluster at ``scheduler``, else ``workers`` local processes."""
-    return DaskRunner(scheduler) if scheduler else LocalRunner(workers)
-
-
-def _stop_pool(pool) -> None:
-    """Terminate a process pool's workers now (no waiting for their runs)."""
-    procs = list(getattr(pool, "_processes", {}).values())
-    for p in procs:
-        try:
-            p.terminate()
-        except (OSError, AttributeError):
-            pass
-    pool.shutdown(wait=False, cancel_futures=True)
-    for p in procs:
-        p.join(timeout=2)
 
 
 def _records(runner: LocalRunner | DaskRunner, todo: list[dict]) -> Iterable[dict]:
@@ -372,12 +207,12 @@ def _records(runner: LocalRunner | DaskRunner, todo: list[dict]) -> Iterable[dic
     runner.close()
 
 
-class SweepInterrupted(Exception):
-    """Ctrl-C or SIGTERM during a sweep: what was saved, and how to finish it."""
+class SweepInterrupted(Interrupted):
+    """Ctrl-C or SIGTERM during a sweep: what was saved (in ``runs.csv``, ``csv_path``)."""
 
     def __init__(self, saved: int, total: int, csv_path: Path) -> None:
-        super().__init__(f"{saved} of {total} runs saved in {csv_path}")
-        self.saved, self.total, self.csv_path = saved, total, csv_path
+        super().__init__(saved, total, csv_path, f"{saved} of {total} runs saved in {csv_path}")
+        self.csv_path = csv_path
 
 
 def runs_sha256(runs: list[dict]) -> str:
@@ -396,15 +231,6 @@ def run_sweep(sweep_file: str | Path, out_dir: str | Path, *, workers: int | Non
 
     Raises :class:`ScenarioError` for bad input (files, arguments, the output folder, an
     unreachable scheduler) before any run, and :class:`SweepInterrupted` on Ctrl-C."""
-    from fdd_harness.experiments.sweep_stats import summarise
-    from fdd_harness.output.record import (
-        OutputError,
-        check_out_dir,
-        read_marker,
-        write_json,
-        write_marker,
-    )
-
     if workers is not None and not 1 <= workers <= MAX_WORKERS:
         raise ScenarioError([f"--workers: {workers}: expected 1 to {MAX_WORKERS} processes"])
     spec, runs = load_sweep(sweep_file)
@@ -432,7 +258,7 @@ def run_sweep(sweep_file: str | Path, out_dir: str | Path, *, workers: int | Non
                                  f"sweep's ({sweep_file}: another seed or size); use another "
                                  "--out"])
     out.mkdir(parents=True, exist_ok=True)
-    lock = _lock(out)  # one sweep at a time in a folder
+    held = lock(out)  # one sweep at a time in a folder
     try:
         if not done:  # nothing finished (new, or a start that failed or was killed): afresh
             _clear_outputs(out)
@@ -467,13 +293,13 @@ def run_sweep(sweep_file: str | Path, out_dir: str | Path, *, workers: int | Non
         summary = summarise(spec, records, wall_s=time.perf_counter() - t0,
                             sweep_file=str(sweep_file), extra=_provenance(spec, sweep_file))
         write_json(out / "summary.json", summary)
-        from fdd_harness.output.sweep_report import sweep_plots
+        from fdd_harness.output.sweep_report import sweep_plots  # matplotlib late, on purpose
 
         sweep_plots(out)
         return summary
 
     finally:
-        os.close(lock)
+        os.close(held)
 
 
 RUNS_JSONL, RUNS_CSV = "runs.jsonl", "runs.csv"
@@ -484,78 +310,12 @@ def finished_runs(out: Path) -> set[int]:
     path = out / RUNS_JSONL
     if not path.is_file():
         return set()
-    _drop_partial_last_line(path)
+    drop_partial_last_line(path)
     return {r["run"] for r in rows.read_records(path)}
-
-
-class RecordLog:
-    """Appends each run's record to ``runs.jsonl`` and its row to ``runs.csv`` (or the
-    files named) as it arrives, flushed and synced (a crash loses only the runs in flight)."""
-
-    def __init__(self, out: Path, cols: list[str], *, jsonl: str = "runs.jsonl",
-                 csv_name: str = "runs.csv",
-                 flatten: Callable[[dict], dict] = rows.flatten) -> None:
-        self.out, self.cols = out, cols
-        self.jsonl, self.csv_name, self.flatten = jsonl, csv_name, flatten
-
-    def __enter__(self) -> RecordLog:
-        csv_path = self.out / self.csv_name
-        if csv_path.is_file():
-            _drop_partial_last_line(csv_path)
-        self._jsonl = (self.out / self.jsonl).open("a", encoding="utf-8")
-        self._csv = csv_path.open("a", newline="")
-        self._writer = csv.DictWriter(self._csv, fieldnames=self.cols, extrasaction="ignore")
-        if self._csv.tell() == 0:
-            self._writer.writeheader()
-        return self
-
-    def add(self, rec: dict) -> None:
-        self._jsonl.write(rows.dumps(rec) + "\n")
-        self._jsonl.flush()
-        os.fsync(self._jsonl.fileno())
-        self._writer.writerow(self.flatten(rec))
-        self._csv.flush()
-
-    def __exit__(self, *exc) -> None:
-        self._jsonl.close()
-        self._csv.close()
-
-
-def write_table(path: Path, records: list[dict], cols: list[str],
-                flatten: Callable[[dict], dict] = rows.flatten) -> None:
-    """runs.csv from the records, in run order, written whole (atomically); ``flatten``
-    makes a record a row (a search's trials.csv adds its trial, sampler and value)."""
-    from fdd_harness.output.record import atomic_write
-
-    def write(p: Path) -> None:
-        with p.open("w", newline="") as fh:
-            w = csv.DictWriter(fh, fieldnames=cols, extrasaction="ignore")
-            w.writeheader()
-            for r in records:
-                w.writerow(flatten(r))
-
-    atomic_write(path, write)
-
-
-def _lock(out: Path) -> int:
-    """An exclusive lock on the sweep folder (a descriptor: close it to release), or a
-    :class:`ScenarioError` when another sweep holds it."""
-    import fcntl
-
-    fd = os.open(out, os.O_RDONLY)
-    try:
-        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except BlockingIOError:
-        os.close(fd)
-        raise ScenarioError([f"--out: {out}: another fdd-harness sweep is writing there; "
-                             "wait for it, or use another folder"]) from None
-    return fd
 
 
 def _clear_outputs(out: Path) -> None:
     """Remove a sweep folder's earlier outputs of ours (never other files)."""
-    import shutil
-
     for name in (RUNS_CSV, RUNS_JSONL, "summary.json"):
         (out / name).unlink(missing_ok=True)
     shutil.rmtree(out / "plots", ignore_errors=True)
@@ -564,9 +324,6 @@ def _clear_outputs(out: Path) -> None:
 def _provenance(spec: SweepSpec, sweep_file: str | Path) -> dict[str, Any]:
     """What a sweep summary records of its configuration: the sweep file's hash and
     settings, the base scenario's effective configuration and hash, the versions."""
-    from fdd_harness.config import file_sha256
-    from fdd_harness.experiments.simulate import versions
-
     base_path = (Path(sweep_file).parent / spec.base).resolve()
     base = validate_mapping(read_yaml(base_path), str(base_path), base_dir=base_path.parent)
     return {"sweep_sha256": file_sha256(sweep_file), "runs_requested": spec.runs,
@@ -575,7 +332,3 @@ def _provenance(spec: SweepSpec, sweep_file: str | Path) -> dict[str, Any]:
             "base_config": base.effective(), "versions": versions()}
 
 
-def _drop_partial_last_line(csv_path: Path) -> None:
-    data = csv_path.read_bytes()
-    if data and not data.endswith(b"\n"):
-        csv_path.write_bytes(data[: data.rfind(b"\n") + 1])

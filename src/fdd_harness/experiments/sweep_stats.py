@@ -1,7 +1,7 @@
-"""A sweep's statistics from its run records (``runs.jsonl``: :mod:`.rows`): each detector's
-runs scored by :func:`fdd_harness.scoring.score_sweep` (every rate, delay and false alarm),
-the paper's noise study (tolerable noise, from the capacity factor against the ramped noise),
-the detectors side by side and the trade-off of varied detector settings. Failed runs are
+"""A sweep's statistics from its run records (``runs.jsonl``: :mod:`fdd_harness.rows`): each
+detector's runs scored by :func:`fdd_harness.scoring.score_sweep` (every rate, delay and false
+alarm), the paper's noise study (tolerable noise, from the capacity factor against the ramped
+noise), the detectors side by side and the trade-off of varied detector settings. Failed runs are
 counted and listed, and left out of every figure."""
 
 from __future__ import annotations
@@ -12,7 +12,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from fdd_harness.experiments import rows
+from fdd_harness import rows
+from fdd_harness.rows import scored_runs
 from fdd_harness.scoring import SCORED, score_flights, score_sweep
 from fdd_harness.vocabulary import MODE_SURFACES, SURFACE_MODE
 
@@ -24,43 +25,6 @@ PAPER_TOLERABLE_NOISE = {
     "aileron": {"velocity_mps": 0.16, "angle_deg": 0.13, "rate_dps": 0.13},
     "elevator": {"velocity_mps": 0.53, "angle_deg": 0.42, "rate_dps": 0.42},
 }
-#: A compared detector keeps its scores when the flight flew and only the primary failed.
-PRIMARY_FAILURES = ("estimator", "detector")
-
-
-def scored_runs(records: list[dict], detector: str | None = None) -> list[dict[str, Any]]:
-    """The records as the scored runs :func:`score_sweep` takes, for the primary detector
-    (``detector`` None) or a compared one (its name). A run counts as failed when the
-    flight or that detector failed."""
-    out = []
-    for rec in records:
-        name = rec.get("primary") if detector is None else detector
-        det = (rec.get("detectors") or {}).get(name) or {}
-        r: dict[str, Any] = {"run": rec["run"], "seed": rec["seed"], "status": rec["status"],
-                             "reason": rec.get("reason") or "",
-                             "reason_kind": rec.get("reason_kind"), **rec.get("values", {})}
-        r.update({k: v for k, v in det.items() if k not in ("status", "reason")})
-        r["detector_status"] = det.get("status")
-        if r["status"] in SCORED and det.get("status") not in (None, "ok"):
-            r["status"] = "failed"
-            r["reason"] = f"detector {detector or name or 'primary'} failed"
-        elif (detector is not None and rec.get("status") == "failed"
-              and rec.get("reason_kind") in PRIMARY_FAILURES and det.get("status") == "ok"):
-            r["status"], r["reason"] = "ok", ""  # the primary failed, not the flight
-        faults = []
-        for f in det.get("faults") or []:
-            f = dict(f)
-            first = f.get("first_declaration")
-            f["first_declaration"] = None if not first else {"mode": first.get("mode"),
-                                                             "start_s": first.get("start_s")}
-            if f.get("declared_at_onset") is None:
-                f["declared_at_onset"] = "none"
-            faults.append(f)
-        r["faults"] = faults
-        r["overlaps"] = [dict(o) for o in det.get("overlaps") or []]
-        r["flight"] = rec.get("flight")
-        out.append(r)
-    return out
 
 
 def values_frame(records: list[dict]) -> pd.DataFrame:

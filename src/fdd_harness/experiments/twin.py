@@ -29,6 +29,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
 
@@ -38,21 +39,22 @@ import pandas as pd
 from fdd_harness.aircraft import load_aircraft
 from fdd_harness.alfa.benchmark import (
     SEQUENTIAL,
+    checked_out,
     choose_thresholds,
     failure_type,
     healthy_maxima,
+    per_axis_arx,
     prepare_flights,
 )
 from fdd_harness.alfa.degrade import degrade_to_alfa
 from fdd_harness.alfa.importer import import_folder
-from fdd_harness.config import read_yaml
+from fdd_harness.config import ConfigError, read_yaml
 from fdd_harness.detectors import registry
 from fdd_harness.detectors.base import Record, run_detector
 from fdd_harness.detectors.sequential import THRESHOLDS, SequentialSettings
 from fdd_harness.estimation.arx import PerAxisArxFile
 from fdd_harness.estimation.identify import FitCache, healthy_mask, predict_axis
 from fdd_harness.estimation.onboard import OnboardModel, load_onboard_model
-from fdd_harness.experiments.replay import log_from_table
 from fdd_harness.experiments.simulate import versions
 from fdd_harness.flight.air import SEVERITY, Air, Turbulence
 from fdd_harness.flight.autopilot import PID
@@ -61,6 +63,8 @@ from fdd_harness.flight.fly import FlightPlan, fly
 from fdd_harness.flight.plant import TX, Commands, Plant, PlantError
 from fdd_harness.flight.sensors import MX, NoiseStd
 from fdd_harness.flight.tecs import Waypoint
+from fdd_harness.flight_log import log_from_table
+from fdd_harness.output.record import replace_dir, write_json
 from fdd_harness.scoring import score_run, true_modes
 from fdd_harness.vocabulary import surfaces_of_modes
 
@@ -496,3 +500,32 @@ def failure_types(real: Sequence[Any], calibrated: Sequence[str], arx: PerAxisAr
                              "altitude_m": TWIN_ALTITUDE_M,
                              "logging": "degraded to ALFA's (fdd_harness.alfa.degrade)"},
             "types": out}
+
+
+def twin_to(alfa_dir: str | Path, out: str | Path | None = None, *,
+            aircraft: str | None = None, onboard_model: str | Path | None = None,
+            flights_per_type: int | None = None, seed: int | None = None,
+            progress=None) -> dict[str, Any]:
+    """The comparison as the API and the command line run it (:func:`fdd_harness.api.
+    alfa_twin`): the aircraft checked to be a real-log aircraft's twin, the model file a
+    per-axis ARX model's, ``out`` checked and replaced whole at the end (or None for the
+    summary alone)."""
+    aircraft = DEFAULT_TWIN if aircraft is None else aircraft
+    craft = load_aircraft(aircraft)  # ConfigError naming the aircraft file
+    if not craft.spec.engine.fault_hook or "per_axis_arx" not in craft.spec.onboard_models:
+        raise ConfigError([f"aircraft {aircraft}: expected the twin of a real-log aircraft "
+                           "(an engine hook and a per_axis_arx onboard model in its "
+                           "aircraft.yaml), as carbonz_t28"])
+    model = per_axis_arx(onboard_model, "the twin is compared with a per_axis_arx model")
+    target = checked_out(out, "alfa_twin")
+    summary = twin_against_real(
+        alfa_dir, aircraft, model, progress=progress,
+        flights_per_type=FLIGHTS_PER_TYPE if flights_per_type is None
+        else flights_per_type, seed=TWIN_SEED if seed is None else seed)
+    if target is not None:
+        from fdd_harness.output.twin_report import plot_twin  # matplotlib late, on purpose
+
+        with replace_dir(target, "alfa_twin") as stage:
+            write_json(stage / "summary.json", summary)
+            plot_twin(summary, stage / "plots")
+    return summary

@@ -17,7 +17,7 @@ summary, in the style of :mod:`fdd_harness.output.style`, written atomically.
 from __future__ import annotations
 
 import json
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
@@ -223,8 +223,13 @@ def check_alfa_files(out_dir: str | Path) -> None:
             raise ValueError(f"declarations/{r['flight']}.csv is missing")
 
 
-def alfa_plots(out_dir: str | Path, file: FigureFile = PNG) -> list[Path]:
-    """Redraw a benchmark folder's figures (module docstring) into ``DIR/plots``."""
+def alfa_plots(out_dir: str | Path, file: FigureFile = PNG,
+               log_of: Callable[[str | None, Mapping[str, Any], int, str | None],
+                                pd.DataFrame | None] | None = None) -> list[Path]:
+    """Redraw a benchmark folder's figures (module docstring) into ``DIR/plots``. ``log_of``
+    (the benchmark's data folder, a flight's record, its row count, the calibration file)
+    gives a flight's whole log back, or None; without it, or where it gives None, a flight
+    is drawn from its declarations file alone (its truth, no measured states)."""
     out_dir = Path(out_dir)
     summary = json.loads((out_dir / "summary.json").read_text())
     doc = json.loads((out_dir / "flights.json").read_text())
@@ -238,7 +243,7 @@ def alfa_plots(out_dir: str | Path, file: FigureFile = PNG) -> list[Path]:
         decl = pd.read_csv(out_dir / "declarations" / f"{name}.csv", keep_default_na=False)
         modes = {c.removeprefix("declared_mode_"): decl[c].astype(str).tolist()
                  for c in decl.columns if c.startswith("declared_mode_")}
-        log = _log_again(summary.get("data"), rec, len(decl), calibration)
+        log = log_of(summary.get("data"), rec, len(decl), calibration) if log_of else None
         if log is None:
             log = decl[["t_s", "true_mode"]]
         flight = SimpleNamespace(name=name, log=log, record=rec)
@@ -247,26 +252,3 @@ def alfa_plots(out_dir: str | Path, file: FigureFile = PNG) -> list[Path]:
                                      data_folder=summary.get("data")))
     written += failure_type_figures(out_dir / "plots", summary, file)
     return written
-
-
-def _log_again(data: str | None, record: Mapping[str, Any], rows: int,
-               calibration: str | None) -> pd.DataFrame | None:
-    """The flight's log imported again (with the benchmark's calibration file) from the
-    summary's data folder, when that folder still holds the flight and it imports to the
-    same rows; else None."""
-    if not data:
-        return None
-    folder = Path(data) / str(record.get("sequence", record["flight"]))
-    if not folder.is_dir():
-        return None
-    from fdd_harness.alfa.calibration import load_calibration
-    from fdd_harness.alfa.errors import AlfaError
-    from fdd_harness.alfa.importer import import_flight
-
-    try:
-        cal = load_calibration(calibration if calibration and Path(calibration).is_file()
-                               else None)
-        log = import_flight(folder, cal).log
-    except (AlfaError, OSError, ValueError):
-        return None
-    return log if len(log) == rows else None

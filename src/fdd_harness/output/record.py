@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import contextlib
 import json
-import math
 import os
 import re
 import shutil
@@ -24,6 +23,7 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
+from fdd_harness.config import json_ready
 from fdd_harness.output.figure_file import FORMATS as FIGURE_FORMATS
 
 MARKER = ".fdd-harness.json"
@@ -84,17 +84,6 @@ def atomic_write(path: str | Path, write: Callable[[Path], None]) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
-
-
-def json_ready(x: Any) -> Any:
-    """NaN and infinities become null: the file stays valid JSON."""
-    if isinstance(x, dict):
-        return {k: json_ready(v) for k, v in x.items()}
-    if isinstance(x, list | tuple):
-        return [json_ready(v) for v in x]
-    if isinstance(x, float) and not math.isfinite(x):
-        return None
-    return x
 
 
 def write_json(path: str | Path, data: Any) -> None:

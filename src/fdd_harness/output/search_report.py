@@ -17,9 +17,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from fdd_harness.experiments.rows import TRIALS_JSONL, read_trials  # noqa: E402
 from fdd_harness.output import style  # noqa: E402
 from fdd_harness.output.style import PNG, FigureFile, save_figure  # noqa: E402
+from fdd_harness.rows import TRIALS_JSONL, read_trials  # noqa: E402
 
 STREAM_STYLE = {"search": {"color": "tab:red", "label": "optimiser"},
                 "random": {"color": "tab:gray", "label": "random sampling (same budget)"}}

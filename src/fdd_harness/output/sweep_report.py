@@ -14,11 +14,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.ticker import FormatStrFormatter, NullFormatter  # noqa: E402
 
-from fdd_harness.experiments.rows import read_records  # noqa: E402
-from fdd_harness.experiments.sweep_stats import scored_runs  # noqa: E402
 from fdd_harness.output import style  # noqa: E402
 from fdd_harness.output.search_report import Score, parameter_figure  # noqa: E402
 from fdd_harness.output.style import PNG, FigureFile, save_figure  # noqa: E402
+from fdd_harness.rows import read_records, scored_runs  # noqa: E402
 from fdd_harness.scoring import MISSED, SCORED, STANDING  # noqa: E402
 from fdd_harness.vocabulary import MODE_SURFACES, SURFACE_MODE  # noqa: E402
 

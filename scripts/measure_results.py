@@ -39,8 +39,9 @@ from pathlib import Path
 
 import yaml
 
+from fdd_harness import versions
 from fdd_harness.experiments.scenario import validate_mapping
-from fdd_harness.experiments.simulate import run_scenario, versions
+from fdd_harness.experiments.simulate import run_scenario
 from fdd_harness.experiments.sweep import SweepInterrupted, run_sweep
 from fdd_harness.flight.plant import Plant
 from fdd_harness.output.record import atomic_write

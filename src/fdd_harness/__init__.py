@@ -22,10 +22,30 @@ is internal. Names are imported on first use, so ``import fdd_harness`` is cheap
 
 from __future__ import annotations
 
+import functools
 import importlib
 from typing import Any
 
 __version__ = "0.2.0"
+
+#: The packages whose versions every summary records, beside ours.
+RECORDED_PACKAGES = ("jsbsim", "numpy", "numba", "scipy", "pandas", "pydantic")
+
+
+@functools.cache
+def versions() -> dict[str, str]:
+    """The versions a result was made with: ours and :data:`RECORDED_PACKAGES`', from the
+    installed packages' metadata (nothing is imported: a replay's summary does not load
+    JSBSim to say which JSBSim it would have flown)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    out = {"fdd_harness": __version__}
+    for pkg in RECORDED_PACKAGES:
+        try:
+            out[pkg] = version(pkg)
+        except PackageNotFoundError:
+            out[pkg] = "unknown"
+    return out
 
 _EXPORTS = {
     "load_scenario": "fdd_harness.api", "run": "fdd_harness.api",

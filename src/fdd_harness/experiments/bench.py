@@ -472,9 +472,8 @@ def run_bench(out: str | Path, *, suite: str = "quick", suites: Sequence[Suite] 
     :func:`load_settings_files`' output. Bad input is a :class:`ConfigError` before any
     flight; an interrupt a :class:`~fdd_harness.experiments.sweep.SweepInterrupted`
     (finish with ``resume``)."""
-    from fdd_harness import __version__, rows
+    from fdd_harness import __version__, rows, versions
     from fdd_harness.experiments.batch import MAX_WORKERS
-    from fdd_harness.experiments.simulate import versions
     from fdd_harness.experiments.sweep import run_sweep
     from fdd_harness.output.bench_report import write_report
     from fdd_harness.output.record import write_json, write_marker

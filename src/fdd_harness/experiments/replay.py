@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from fdd_harness import versions
 from fdd_harness.detectors.base import (
     COMMAND_COLUMNS,
     COMMANDS,
@@ -125,7 +126,6 @@ def replay(log_path: str | Path | Log, scn=None, *,
     (recorded in the summary: ``--degrade``); ``where``: the log's name in messages."""
     from fdd_harness.config import file_sha256
     from fdd_harness.experiments.plan import detector_plans
-    from fdd_harness.experiments.simulate import versions
 
     t0 = time.perf_counter()
     log = log_path if isinstance(log_path, Log) else read_log(log_path)

@@ -31,7 +31,7 @@ import numpy as np
 import yaml
 from pydantic import Field, ValidationError, field_validator, model_validator
 
-from fdd_harness import rows
+from fdd_harness import rows, versions
 from fdd_harness.config import (
     ConfigError,
     StrictModel,
@@ -52,7 +52,7 @@ from fdd_harness.experiments.batch import (
     write_table,
 )
 from fdd_harness.experiments.scenario import resolve_files, set_path, validate_mapping
-from fdd_harness.experiments.simulate import run_scenario, versions
+from fdd_harness.experiments.simulate import run_scenario
 from fdd_harness.output.record import (
     OutputError,
     atomic_write,

@@ -4,14 +4,12 @@ record. Returns the time series and the summary; writing them is the CLI's busin
 
 from __future__ import annotations
 
-import functools
 import time
 from dataclasses import dataclass
-from importlib.metadata import version as pkg_version
 
 import numpy as np
 
-from fdd_harness import __version__
+from fdd_harness import versions
 from fdd_harness.config import file_sha256
 from fdd_harness.detectors.base import DetectorError, DetectorResult, OnlineDetector, Record
 from fdd_harness.detectors.base import run_detector as run_one_detector
@@ -19,7 +17,7 @@ from fdd_harness.estimation.model import STATE_NAMES
 from fdd_harness.experiments.plan import RunPlan, ScoringPlan, plan_run
 from fdd_harness.experiments.scenario import Scenario
 from fdd_harness.flight.fly import FlightRecord, fly
-from fdd_harness.flight.plant import TX, Plant, PlantError, jsbsim_version
+from fdd_harness.flight.plant import TX, Plant, PlantError
 from fdd_harness.scoring import flight_outcome, score_run, true_modes
 from fdd_harness.signals import MEAS_NAMES, MX
 from fdd_harness.vocabulary import surfaces_of_modes
@@ -43,14 +41,6 @@ class Outcome:
     @property
     def ok(self) -> bool:
         return self.summary["status"] == "ok"
-
-
-@functools.cache
-def versions() -> dict[str, str]:
-    out = {"fdd_harness": __version__, "jsbsim": jsbsim_version()}
-    for pkg in ("numpy", "numba", "scipy", "pandas", "pydantic"):
-        out[pkg] = pkg_version(pkg)
-    return out
 
 
 def run_scenario(scn: Scenario, *, seed: int | None = None, plant: Plant | None = None,

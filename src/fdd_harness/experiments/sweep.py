@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 from pydantic import Field, ValidationError, model_validator
 
-from fdd_harness import rows
+from fdd_harness import rows, versions
 from fdd_harness.config import (
     ConfigError,
     StrictModel,
@@ -44,7 +44,7 @@ from fdd_harness.experiments.batch import (
     write_table,
 )
 from fdd_harness.experiments.scenario import resolve_files, set_path, validate_mapping
-from fdd_harness.experiments.simulate import run_scenario, versions
+from fdd_harness.experiments.simulate import run_scenario
 from fdd_harness.experiments.sweep_stats import summarise
 from fdd_harness.output.record import (
     OutputError,

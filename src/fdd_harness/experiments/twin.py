@@ -36,6 +36,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from fdd_harness import versions
 from fdd_harness.aircraft import load_aircraft
 from fdd_harness.alfa.benchmark import (
     SEQUENTIAL,
@@ -55,7 +56,6 @@ from fdd_harness.detectors.sequential import THRESHOLDS, SequentialSettings
 from fdd_harness.estimation.arx import PerAxisArxFile
 from fdd_harness.estimation.identify import FitCache, healthy_mask, predict_axis
 from fdd_harness.estimation.onboard import OnboardModel, load_onboard_model
-from fdd_harness.experiments.simulate import versions
 from fdd_harness.flight.air import SEVERITY, Air, Turbulence
 from fdd_harness.flight.autopilot import PID
 from fdd_harness.flight.faults import make_fault

@@ -529,7 +529,3 @@ def _quiet_stdout():
         os.dup2(saved, 1)
         os.close(saved)
         os.close(devnull)
-
-
-def jsbsim_version() -> str:
-    return str(getattr(jsbsim, "__version__", "unknown"))

@@ -106,6 +106,22 @@ def test_replay_json(tmp_path, capsys, flown):
     assert doc["rows"] == 401 and doc["scored_against"] == "true_mode"
 
 
+def test_report_json_names_every_figure_it_drew(tmp_path, capsys, flown):
+    import shutil
+
+    run = tmp_path / "run"
+    shutil.copytree(flown[0], run)  # the module's run stays as it was flown
+    rc, text, _ = call(capsys, "report", run, "--format", "svg", "--dpi", "90", "--json")
+    doc = one_json(text)
+    assert rc == 0 and doc["folder"] == str(run.resolve())
+    assert (doc["format"], doc["dpi"]) == ("svg", 90)
+    figures = [Path(f) for f in doc["figures"]]
+    assert figures and all(f.suffix == ".svg" and f.is_file() for f in figures)
+    assert sorted(figures) == sorted((run / "plots").glob("*.svg"))
+    rc, text, _ = call(capsys, "report", run, "--format", "svg")
+    assert rc == 0 and text.splitlines() == doc["figures"]  # the text: one path a line
+
+
 def test_sweep_json_and_progress_lines_without_a_terminal(tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(progress, "INTERVAL_S", 0.0)  # a line after every run
     rc, out, err = call(capsys, "sweep", sweep_file(tmp_path), "--out", tmp_path / "o",

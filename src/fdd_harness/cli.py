@@ -400,8 +400,8 @@ def _cmd_report(args: argparse.Namespace) -> int:
                           f"a sweep's, a search's, a replay's or an ALFA benchmark's output "
                           f"({type(exc).__name__}: "
                           f"{str(exc).splitlines()[0][:120] if str(exc) else ''})"]) from None
-    for p in written:
-        print(p)
+    _emit(args, {"folder": str(out.resolve()), "format": file.format, "dpi": file.dpi,
+                 "figures": [str(p) for p in written]}, [str(p) for p in written])
     return EXIT_OK
 
 
@@ -1086,6 +1086,7 @@ def build_parser() -> argparse.ArgumentParser:
                    "are vector)")
     p.add_argument("--dpi", type=int, default=FIGURE_DPI, metavar="N",
                    help=f"resolution of raster figures, dots per inch (default {FIGURE_DPI})")
+    json_option(p)
     p.set_defaults(func=_cmd_report)
     return parser
 

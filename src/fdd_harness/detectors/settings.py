@@ -208,6 +208,10 @@ class FilterSettings(DetectorSettings):
                                        "before its intensity is judged")
     turbulence_floor_mps: float = Field(0.2, ge=0, le=20, description="intensity below this "
                                         "counts as none")
+    turbulence_reference_airspeed_mps: float = Field(
+        0.0, ge=0, le=100, description="the airspeed at which the gate's widening and the "
+        "confirmation's lengthening hold as set: elsewhere they read the turbulence "
+        "intensity times this over the measured airspeed (0: as set at every airspeed)")
     actuator_tau_s: float = Field(0.0, ge=0, le=1, description="onboard actuator model: "
                                   "first-order lag (0: the command is the position)")
     actuator_rate_limit_rad_s: float = Field(5.236, gt=0, le=100, description="onboard "
@@ -239,7 +243,8 @@ class FilterSettings(DetectorSettings):
             turbulence_rate_axes=tuple(self.turbulence_rate_axes),
             turbulence_window_s=self.turbulence_window_s,
             turbulence_smooth_s=self.turbulence_smooth_s,
-            turbulence_floor_mps=self.turbulence_floor_mps)
+            turbulence_floor_mps=self.turbulence_floor_mps,
+            turbulence_reference_airspeed_mps=self.turbulence_reference_airspeed_mps)
 
     def with_assumed_noise(self, velocity_mps: float, angle_deg: float,
                            rate_dps: float) -> FilterSettings:

@@ -50,11 +50,15 @@ class InputSettings:
     turbulence_window_s: float = 2.0
     turbulence_smooth_s: float = 0.5
     turbulence_floor_mps: float = 0.2
+    turbulence_reference_airspeed_mps: float = 0.0
 
     @property
     def uses_air_data(self) -> bool:
         return self.air_relative or self.judges_turbulence
 _VA, _AL, _BE = MX["airspeed_mps"], MX["alpha_rad"], MX["beta_rad"]
+#: The airspeed the turbulence scaling never goes below (a bad or stalled reading would
+#: otherwise make the gate unbounded).
+MIN_SCALED_AIRSPEED_MPS = 10.0
 _PHI, _THETA = MX["phi_rad"], MX["theta_rad"]
 
 
@@ -134,7 +138,9 @@ class WindState(NamedTuple):
 class AdaptiveNoise(NamedTuple):
     """What is judged (air-relative wind, adaptive noise) and how: the step, the smoothing
     in samples, the velocity and rate process-noise std with their gains per m/s of
-    intensity (and their squares), the intensity floor and the rate axes' weights."""
+    intensity (and their squares), the intensity floor, the rate axes' weights and the
+    airspeed at which the gate and the confirmation read the intensity as it is (0: at
+    every airspeed)."""
 
     use_air: bool
     adaptive: bool
@@ -148,6 +154,7 @@ class AdaptiveNoise(NamedTuple):
     q_rate2: float
     floor_mps: float
     axes: np.ndarray
+    v_ref: float
 
 
 @numba.njit(cache=True)
@@ -163,7 +170,7 @@ def inputs_chunk(k0, k1, base, meas, cmd, lag, wind_state, noise, out):
         wind_state.air_ring, wind_state.smooth_ring, wind_state.mean_ring, wind_state.sq_ring,
         wind_state.step_ring)
     (use_air, adaptive, dt, m_smooth, q_vel, g_vel, q_vel2, q_rate, g_rate, q_rate2,
-     floor_mps, axes) = noise
+     floor_mps, axes, v_ref) = noise
     wind = np.empty(3)
     prev = np.empty(3)
     lev = np.empty(3)
@@ -243,7 +250,14 @@ def inputs_chunk(k0, k1, base, meas, cmd, lag, wind_state, noise, out):
             for j in range(3):  # roll, pitch, yaw rate: the gain weighted per axis
                 b = q_rate + g_rate * axes[j] * sigma
                 out[i, I_DQ_P + j] = b * b - q_rate2
-            out[i, I_TURBULENCE] = sigma
+            # what the gate and the confirmation read: with v_ref, the intensity as the
+            # surface offset it is worth at v_ref (a gust's moment grows as V, a surface's
+            # as V^2, so the offset as v_ref / V; docs/estimator.md, "Turbulence and the
+            # airspeed")
+            sigma_gate = sigma
+            if v_ref > 0.0:
+                sigma_gate = sigma * (v_ref / max(va, MIN_SCALED_AIRSPEED_MPS))
+            out[i, I_TURBULENCE] = sigma_gate
             for j in range(3):
                 prev_prev[j] = lprev[j]
                 level_prev[j] = lev[j]
@@ -279,6 +293,7 @@ class InputsState:
         self.q = (q_v, cfg.turbulence_q_velocity_per_mps, q_v**2,
                   q_r, cfg.turbulence_q_rate_per_m, q_r**2)
         self.floor = cfg.turbulence_floor_mps
+        self.v_ref = float(cfg.turbulence_reference_airspeed_mps)
         self.axes = np.asarray(cfg.turbulence_rate_axes, dtype=np.float64)
         if self.axes.shape != (3,):
             raise ValueError(f"turbulence_rate_axes {cfg.turbulence_rate_axes!r}: expected "
@@ -291,7 +306,7 @@ class InputsState:
                 WindState(self.wind_prev, self.prev_prev, self.level_prev, self.psi,
                           *self.rings),
                 AdaptiveNoise(self.use_air, self.adaptive, self.dt, float(self.m), *self.q,
-                              self.floor, self.axes), out)
+                              self.floor, self.axes, self.v_ref), out)
 
     def advance(self, k0: int, k1: int, meas: np.ndarray, cmd: np.ndarray, base: int,
                 out: np.ndarray) -> None:

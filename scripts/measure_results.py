@@ -509,7 +509,14 @@ def reconfiguration(ctx: Ctx) -> str:
 
 #: The robust preset as it stood before the hardening of the worst-case-search issue (commit
 #: ccfca9a): the settings that reproduce it exactly on today's code (the "before" column).
-BEFORE_HARDENING = {"confirm_samples_per_mps": 0.0}
+BEFORE_HARDENING = {"confirm_samples_per_mps": 0.0, "turbulence_reference_airspeed_mps": 0.0}
+#: The robust preset hardened but before the gate and the confirmation read the turbulence
+#: by the airspeed (commit 5197fae): the envelope's middle column.
+BEFORE_AIRSPEED = {"turbulence_reference_airspeed_mps": 0.0}
+#: The envelope table's columns: (label, heading, the settings over today's robust preset).
+ENVELOPE_COLUMNS = (("before", "before (robust of ccfca9a)", BEFORE_HARDENING),
+                    ("hardened", "hardened (robust of 5197fae)", BEFORE_AIRSPEED),
+                    ("after", "after (robust today)", None))
 #: The envelope sweeps measured here: the held-out pair (other seeds than the tuning pair
 #: ``envelope_fault_free`` and ``envelope_faults`` the hardening was chosen on; never used to
 #: choose anything). What the tuning flights gave is in docs/estimator.md.
@@ -530,9 +537,10 @@ def envelope(ctx: Ctx) -> str:
     from fdd_harness.scoring import score_sweep
 
     rows = []
+    labels = [label for label, _, _ in ENVELOPE_COLUMNS]
     for split, (free, faulty) in ENVELOPE.items():
         res = {}
-        for label, fdd in (("before", BEFORE_HARDENING), ("after", None)):
+        for label, _, fdd in ENVELOPE_COLUMNS:
             _, ff, _ = ctx.sweep("envelope", free, fdd=fdd, label=label if fdd else None)
             _, fr, _ = ctx.sweep("envelope", faulty, fdd=fdd, label=label if fdd else None)
             res[label] = (ff, fr)
@@ -551,38 +559,33 @@ def envelope(ctx: Ctx) -> str:
             sel = [r for r in runs if r["faults"] and r["faults"][0]["surface"] in surfaces]
             return sum(r["status"] == "lost" for r in sel), len(sel)
 
-        def cell(fn, *a, res=res):
-            return [fn(res[k][0 if fn is fa else 1], *a) for k in ("before", "after")]
+        def cells(fn, *a, res=res):
+            return [fn(res[k][0 if fn is fa else 1], *a) for k in labels]
 
-        for sev, target in (("light", "at most 0.5"), ("moderate", "at most 1")):
-            b, a = cell(fa, sev)
+        for sev, target in (("light", "at most 0.5"), ("moderate", "at most 0.5")):
             rows.append([split, f"fault-free false alarms per flown hour, {sev} turbulence",
-                         target, f"{_per_h(b[0], b[3])}, {b[1]} in {b[2]:.1f} h",
-                         f"{_per_h(a[0], a[3])}, {a[1]} in {a[2]:.1f} h"])
-        for sev, target in (("still air", "at most 0.5"), ("light", "at most 1"),
-                            ("moderate", "at most 2")):
-            b, a = cell(delay, sev)
+                         target, *(f"{_per_h(c[0], c[3])}, {c[1]} in {c[2]:.1f} h"
+                                   for c in cells(fa, sev))])
+        for sev, target in (("still air", "at most 1.5"), ("light", "at most 1.5"),
+                            ("moderate", "at most 1.5")):
             rows.append([split, f"delay p95 (s), {sev}", target,
-                         "-" if b[1] is None else f"{_d(b[0], 'p95')}, {b[1]['faults']} "
-                         "faults, "
-                         f"{_pct(b[1]['detection_rate'], b[1]['detection_rate_ci95'])} detected",
-                         "-" if a[1] is None else f"{_d(a[0], 'p95')}, {a[1]['faults']} "
-                         "faults, "
-                         f"{_pct(a[1]['detection_rate'], a[1]['detection_rate_ci95'])} "
-                         "detected"])
+                         *("-" if c[1] is None else f"{_d(c[0], 'p95')}, {c[1]['faults']} "
+                           f"faults, {_pct(c[1]['detection_rate'], c[1]['detection_rate_ci95'])}"
+                           " detected" for c in cells(delay, sev))])
+        rows.append([split, "delay p50 / max (s), every single fault", "at most 0.5 / 5",
+                     *("-" if c[0] is None else f"{_d(c[0], 'p50')} / {c[0]['max']:.2f}"
+                       for c in cells(delay, None))])
         for what, surfaces, target in (("aileron", AILERONS, "0"),
                                        ("elevator", ("elevator",), "half of before")):
-            b, a = cell(lost, surfaces)
             rows.append([split, f"aircraft lost with reconfiguration, single {what} faults",
-                         target, _of(*b), _of(*a)])
-        b = score_sweep(res["before"][1])
-        a = score_sweep(res["after"][1])
+                         target, *(_of(*c) for c in cells(lost, surfaces))])
+        scored = [score_sweep(res[k][1]) for k in labels]
         rows.append([split, "false alarms per flown hour in the fault sweep (before onsets, "
                      "after clears)", "-",
-                     _per_h(b["false_alarms_per_hour"], b["false_alarms_per_hour_ci95"]),
-                     _per_h(a["false_alarms_per_hour"], a["false_alarms_per_hour_ci95"])])
-    return _table(["flights", "measure", "target", "before (robust of ccfca9a)",
-                   "after (robust today)"], rows)
+                     *(_per_h(b["false_alarms_per_hour"], b["false_alarms_per_hour_ci95"])
+                       for b in scored)])
+    return _table(["flights", "measure", "target", *(h for _, h, _ in ENVELOPE_COLUMNS)],
+                  rows)
 
 
 SEARCHES = ("false_alarms_fault_free", "slowest_detection", "lost_with_reconfiguration")
@@ -881,14 +884,17 @@ Random flights anywhere in the envelope (`scenarios/sweeps/envelope_*.yaml`): 22
 change and a climb or descent; 120 s each, 200 flights a sweep. The fault sweeps hold one
 aileron or elevator fault to the end (floats 3-8 deg, locks -4 to +5 deg, a right-aileron
 hard-over) with reconfiguration on. "Before" is the robust preset as it stood before the
-hardening (`docs/estimator.md`, "Confirmation in turbulence"), flown on today's code with the
-one setting that restores it; "after" is the shipped preset. The hardening was chosen on the
-tuning sweeps (`envelope_fault_free.yaml`, `envelope_faults.yaml`; what they gave is in
-`docs/estimator.md`); the figures here are the held-out twins' (other seeds), never used to
-choose anything. A lost aircraft counts for what it flew.""", envelope),
+hardening (`docs/estimator.md`, "Confirmation in turbulence"), "hardened" the preset after it
+but before the gate and the confirmation read the turbulence by the airspeed (`docs/estimator.md`,
+"Turbulence and the airspeed"), each flown on today's code with the settings that restore it;
+"after" is the shipped preset. Both changes were chosen on the tuning sweeps
+(`envelope_fault_free.yaml`, `envelope_faults.yaml`; what they gave is in `docs/estimator.md`);
+the figures here are the held-out twins' (other seeds), never used to choose anything. The
+targets are the detection issue's. A lost aircraft counts for what it flew.""", envelope),
     Section("search", "Worst-case search: the optimiser against random sampling", """
 The shipped searches (`docs/search.md`), each with its random baseline at the same budget,
-before and after the hardening (same spec, same seed, same budget).""", search),
+with the robust preset before the hardening and as shipped today (same spec, same seed, same
+budget).""", search),
     Section("alfa", "Real flights: the ALFA dataset", """
 `fdd-harness alfa benchmark ../shared/data/alfa`: 25 ALFA flights (Carbon Z T-28) imported,
 every real-log detector replayed, scored as ALFA scores (`docs/alfa.md`). Every figure of

@@ -1,13 +1,16 @@
 # The scores tests/test_regression.py expects of each regression scenario: with the shipped
-# robust preset (after) and with the setting that restores the preset before its hardening
-# (before: fdd confirm_samples_per_mps 0). Measured by flying them; a change that moves one
-# is a change of result, to be explained, not a tolerance to widen.
+# robust preset (after) and with the settings that restore the preset before its hardening
+# (before: fdd confirm_samples_per_mps 0, turbulence_reference_airspeed_mps 0). Measured by
+# flying them; a change that moves one is a change of result, to be explained, not a
+# tolerance to widen. aileron_float_moderate's delay after: 1.014939 until the gate and the
+# confirmation read the turbulence by the airspeed (docs/estimator.md), 1.004939 since (the
+# flight near 29 m/s at the fault, where the reading moves by a few per cent).
 aileron_float_moderate:
   after:
     status: ok
     false_alarm_count: 0
     faults.0.isolated_as: aileron
-    faults.0.delay_s: 1.014939
+    faults.0.delay_s: 1.004939
   before:
     status: ok
     false_alarm_count: 0

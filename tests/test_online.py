@@ -15,7 +15,12 @@ from fdd_harness.detectors import (
     run_online,
     settings_for,
 )
-from fdd_harness.estimation.inputs import level_wind, model_inputs, turbulence_intensity
+from fdd_harness.estimation.inputs import (
+    MIN_SCALED_AIRSPEED_MPS,
+    level_wind,
+    model_inputs,
+    turbulence_intensity,
+)
 from fdd_harness.estimation.model import wind_from_air_data
 from fdd_harness.estimation.onboard import aircraft_model
 from fdd_harness.flight.fly import FlightPlan, fly
@@ -96,7 +101,12 @@ def test_compiled_inputs_equal_their_numpy_statement(rough):
     for j in range(3):  # each rate's gain weighted per axis
         b = cfg.q_rate_rad_s + cfg.turbulence_q_rate_per_m * cfg.turbulence_rate_axes[j] * sigma
         np.testing.assert_array_equal(c[:, 8 + j], b**2 - cfg.q_rate_rad_s**2)
-    np.testing.assert_array_equal(c[:, 11], sigma)
+    # what the gate and the confirmation read: the intensity as the surface offset it is
+    # worth at the reference airspeed (docs/estimator.md, "Turbulence and the airspeed")
+    v_ref = cfg.turbulence_reference_airspeed_mps
+    assert v_ref == 30.0
+    np.testing.assert_array_equal(
+        c[:, 11], sigma * (v_ref / np.maximum(m[:, MX["airspeed_mps"]], MIN_SCALED_AIRSPEED_MPS)))
     assert sigma.max() > 0  # the turbulence is seen
 
 

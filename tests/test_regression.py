@@ -14,7 +14,8 @@ from fdd_harness.experiments.simulate import run_scenario
 ROOT = Path(__file__).resolve().parents[1]
 FOLDER = ROOT / "scenarios" / "regression"
 EXPECTED = yaml.safe_load((ROOT / "tests" / "regression_expected.yaml").read_text())
-BEFORE = {"confirm_samples_per_mps": 0.0}
+#: the robust preset before its hardening (docs/estimator.md)
+BEFORE = {"confirm_samples_per_mps": 0.0, "turbulence_reference_airspeed_mps": 0.0}
 
 pytestmark = pytest.mark.slow
 

@@ -93,8 +93,12 @@ def test_interrupted_then_resumed_equals_uninterrupted(reference, tmp_path):
     resumed = (part / "runs.jsonl").read_text().splitlines(keepends=True)
     assert resumed[:3] == lines[:3] and len(resumed) == 6
     pd.testing.assert_frame_equal(sweep_rows(part), sweep_rows(out))
-    done = pd.read_csv(part / "runs.csv")
-    assert list(done["wall_s"][:3]) == list(pd.read_csv(out / "runs.csv")["wall_s"][:3])
+    # the kept runs (the first three lines: the first three to finish, in any run order)
+    # keep the reference's wall time; runs.csv is in run order
+    kept = [json.loads(line)["run"] for line in lines[:3]]
+    done = pd.read_csv(part / "runs.csv").set_index("run")
+    ref = pd.read_csv(out / "runs.csv").set_index("run")
+    assert list(done.loc[kept, "wall_s"]) == list(ref.loc[kept, "wall_s"])
 
 
 def _free_port():

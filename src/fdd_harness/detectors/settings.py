@@ -21,6 +21,7 @@ given beside it overrides it.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import types
 import typing
@@ -208,10 +209,6 @@ class FilterSettings(DetectorSettings):
                                        "before its intensity is judged")
     turbulence_floor_mps: float = Field(0.2, ge=0, le=20, description="intensity below this "
                                         "counts as none")
-    turbulence_reference_airspeed_mps: float = Field(
-        0.0, ge=0, le=100, description="the airspeed at which the gate's widening and the "
-        "confirmation's lengthening hold as set: elsewhere they read the turbulence "
-        "intensity times this over the measured airspeed (0: as set at every airspeed)")
     actuator_tau_s: float = Field(0.0, ge=0, le=1, description="onboard actuator model: "
                                   "first-order lag (0: the command is the position)")
     actuator_rate_limit_rad_s: float = Field(5.236, gt=0, le=100, description="onboard "
@@ -243,8 +240,7 @@ class FilterSettings(DetectorSettings):
             turbulence_rate_axes=tuple(self.turbulence_rate_axes),
             turbulence_window_s=self.turbulence_window_s,
             turbulence_smooth_s=self.turbulence_smooth_s,
-            turbulence_floor_mps=self.turbulence_floor_mps,
-            turbulence_reference_airspeed_mps=self.turbulence_reference_airspeed_mps)
+            turbulence_floor_mps=self.turbulence_floor_mps)
 
     def with_assumed_noise(self, velocity_mps: float, angle_deg: float,
                            rate_dps: float) -> FilterSettings:
@@ -275,14 +271,16 @@ class FilterSettings(DetectorSettings):
 #: the other's latest estimate, with no declaration gate; ``robust`` keeps the full Gaussian
 #: likelihood, feeds the command, gates declarations on the estimated surface offset, and
 #: asks a longer confirmation in turbulence (docs/estimator.md, "Confirmation in
-#: turbulence"; chosen on the envelope tuning sweeps, judged on the held-out ones).
+#: turbulence"), both reading the turbulence as the surface offset it is worth at 30 m/s
+#: ("Turbulence and the airspeed"; each chosen on the envelope tuning sweeps, judged on the
+#: held-out ones).
 BANK_PRESETS: dict[str, dict[str, Any]] = {
     "paper": {**FILTER_PRESETS["paper"], "use_alpha_term": False, "cross_feed": "estimate",
               "declare_min_offset_deg": 0.0, "declare_offset_per_mps": [0.0, 0.0],
-              "confirm_samples_per_mps": 0.0},
+              "confirm_samples_per_mps": 0.0, "turbulence_reference_airspeed_mps": 0.0},
     "robust": {**FILTER_PRESETS["robust"], "use_alpha_term": True, "cross_feed": "command",
                "declare_min_offset_deg": 1.0, "declare_offset_per_mps": [4.0, 4.0],
-               "confirm_samples_per_mps": 40.0},
+               "confirm_samples_per_mps": 40.0, "turbulence_reference_airspeed_mps": 30.0},
 }
 
 
@@ -318,6 +316,10 @@ class BankSettings(FilterSettings):
     declare_offset_per_mps: list[Annotated[float, Field(ge=0, le=30)]] = Field(
         [0.0, 0.0], min_length=2, max_length=2, description="... plus these (deg; aileron, "
         "elevator) per m/s of turbulence intensity")
+    turbulence_reference_airspeed_mps: float = Field(
+        0.0, ge=0, le=100, description="the airspeed at which the gate's widening and the "
+        "confirmation's lengthening hold as set: elsewhere they read the turbulence "
+        "intensity times this over the measured airspeed (0: as set at every airspeed)")
 
     @field_validator("declare_offset_per_mps", mode="before")
     @classmethod
@@ -335,6 +337,12 @@ class BankSettings(FilterSettings):
             raise ValueError(f"probability_floor {self.probability_floor} with "
                              f"{len(self.modes)} modes: expected below 1/{len(self.modes)}")
         return self
+
+    def input_settings(self) -> InputSettings:
+        """Also the airspeed at which the gate and the confirmation read the turbulence."""
+        return dataclasses.replace(
+            super().input_settings(),
+            turbulence_reference_airspeed_mps=self.turbulence_reference_airspeed_mps)
 
     @property
     def judges_turbulence(self) -> bool:

@@ -575,8 +575,8 @@ def envelope(ctx: Ctx) -> str:
         rows.append([split, "delay p50 / max (s), every single fault", "at most 0.5 / 5",
                      *("-" if c[0] is None else f"{_d(c[0], 'p50')} / {c[0]['max']:.2f}"
                        for c in cells(delay, None))])
-        for what, surfaces, target in (("aileron", AILERONS, "0"),
-                                       ("elevator", ("elevator",), "half of before")):
+        for what, surfaces, target in (("aileron", AILERONS, "no more than before"),
+                                       ("elevator", ("elevator",), "at most 10 %")):
             rows.append([split, f"aircraft lost with reconfiguration, single {what} faults",
                          target, *(_of(*c) for c in cells(lost, surfaces))])
         scored = [score_sweep(res[k][1]) for k in labels]

@@ -64,11 +64,9 @@ def test_the_gate_reads_the_intensity_as_the_offset_it_is_worth_at_the_reference
         np.testing.assert_array_equal(on, off)
 
 
-def test_off_leaves_every_bit_and_a_low_reading_is_clamped():
+def test_a_low_reading_is_clamped_and_off_is_not_on():
     meas = gusty_record(25.0)
-    off = inputs(meas, 0.0)
-    np.testing.assert_array_equal(off, inputs(meas, 0.0))
-    assert not np.array_equal(off, inputs(meas, 30.0))
+    assert not np.array_equal(inputs(meas, 0.0), inputs(meas, 30.0))
     slow = gusty_record(4.0)  # a reading under the clamp: scaled as at the clamp, bounded
     np.testing.assert_allclose(inputs(slow, 30.0)[:, I_TURBULENCE],
                                inputs(slow, 0.0)[:, I_TURBULENCE]

@@ -348,11 +348,11 @@ def test_the_complete_sweep_and_search_files_of_the_usage_page_validate(tmp_path
 def test_extending_gives_the_order_of_the_states_and_measurements():
     from fdd_harness.estimation.inputs import INPUT_COLUMNS
     from fdd_harness.estimation.model import INPUT_NAMES, STATE_NAMES
-    from fdd_harness.flight.sensors import MEAS_NAMES
+    from fdd_harness.signals import MEAS_NAMES
 
     text = (ROOT / "docs" / "extending.md").read_text()
     for names, where in ((STATE_NAMES, "estimation.model.STATE_NAMES"),
-                         (MEAS_NAMES, "flight.sensors.MEAS_NAMES"),
+                         (MEAS_NAMES, "signals.MEAS_NAMES"),
                          (INPUT_COLUMNS, "estimation.inputs.INPUT_COLUMNS"),
                          (INPUT_NAMES, "estimation.model.INPUT_NAMES")):
         row = next(ln for ln in text.splitlines() if where in ln)

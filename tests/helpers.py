@@ -7,7 +7,9 @@ import io
 import math
 import os
 import signal
+import socket
 import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -70,3 +72,37 @@ def main_in_process(*args, cwd: Path | str | None = None,
                                     err.getvalue())
     r.wall_s = time.perf_counter() - t0
     return r
+
+
+@contextlib.contextmanager
+def dask_cluster(workers: int = 2):
+    """A local Dask scheduler and ``workers`` one-thread worker processes, each in its own
+    process group: yields (the scheduler's address, the workers' processes) and kills them
+    all on the way out."""
+    from distributed import Client
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    addr = f"tcp://127.0.0.1:{port}"
+    dask = str(Path(sys.executable).parent / "dask")
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    procs = [subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", str(port),
+                               "--no-dashboard"], stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL, env=env, start_new_session=True)]
+    try:
+        time.sleep(2)
+        for _ in range(workers):
+            procs.append(subprocess.Popen(
+                [dask, "worker", addr, "--nworkers", "1", "--nthreads", "1", "--no-dashboard"],
+                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env,
+                start_new_session=True))
+        with Client(addr, timeout="30s") as c:
+            c.wait_for_workers(workers, timeout=60)
+        yield addr, procs[1:]
+    finally:
+        for p in procs:
+            try:
+                os.killpg(p.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass

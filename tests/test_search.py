@@ -24,7 +24,7 @@ from fdd_harness.experiments.search import (
     run_search,
     value_of,
 )
-from helpers import main_in_process
+from helpers import dask_cluster, main_in_process
 
 ROOT = Path(__file__).resolve().parents[1]
 TIMING = ["wall_s"]
@@ -363,3 +363,41 @@ def test_an_objective_path_into_a_list_the_space_fills():
     assert not _filled_by_space(summary, "faults.0.delay_s", {"initial.airspeed_mps": None})
     assert not _filled_by_space({"faults": [{"delay_s": 1}]}, "faults.0.dellay_s", space)
     assert not _filled_by_space(summary, "flight.lots", space)
+
+
+@pytest.mark.slow
+def test_a_search_on_a_dask_cluster_gives_the_local_trials(reference, tmp_path):
+    """The same spec on a Dask cluster (two worker processes): the same trials, values and
+    seeds as on the local pool, whatever ran where."""
+    f, out, _ = reference
+    with dask_cluster(2) as (addr, _):
+        s = run_search(f, tmp_path / "dask", scheduler=addr)
+    assert s["trials"] == 5
+    pd.testing.assert_frame_equal(table(tmp_path / "dask"), table(out))
+
+
+@pytest.mark.slow
+def test_cmaes_search_is_its_own_sampler_and_reproduced_whatever_the_workers(tmp_path):
+    """``sampler: cmaes`` (CMA-ES over the numeric values, a choice drawn at random): the
+    same trials on one worker as on two, and not the trials TPE asks for from the same seed."""
+    numeric = {"initial.airspeed_mps": {"uniform": [22, 50]},
+               "faults.0.position_deg": {"uniform": [-4, 5]},
+               "faults.0.kind": {"choice": ["lock_in_place"]}}
+    runs = {}
+    for name, sampler, workers in (("a", "cmaes", 2), ("b", "cmaes", 1), ("c", "tpe", 2)):
+        d = tmp_path / name
+        d.mkdir()
+        f = spec_file(d, sampler=sampler, trials=6, space=numeric)
+        s = run_search(f, d / "out", workers=workers)
+        assert s["sampler"] == sampler and s["trials"] == 6
+        runs[name] = table(d / "out")
+    pd.testing.assert_frame_equal(runs["a"], runs["b"])
+    search = {k: v[v["sampler"] == "search"].reset_index(drop=True) for k, v in runs.items()}
+    later = slice(2, None)  # past the first batch, which both draw independently
+    assert not search["a"]["initial.airspeed_mps"][later].equals(
+        search["c"]["initial.airspeed_mps"][later])
+    # the random baseline is the same stream whichever sampler searches
+    pd.testing.assert_frame_equal(runs["a"][runs["a"]["sampler"] == "random"]
+                                  .reset_index(drop=True),
+                                  runs["c"][runs["c"]["sampler"] == "random"]
+                                  .reset_index(drop=True))

@@ -3,10 +3,6 @@
 import json
 import os
 import signal
-import socket
-import subprocess
-import sys
-import time
 from pathlib import Path
 
 import pandas as pd
@@ -14,7 +10,7 @@ import pytest
 import yaml
 
 from fdd_harness.experiments.sweep import run_sweep
-from helpers import main_in_process, sweep_rows
+from helpers import dask_cluster, main_in_process, sweep_rows
 
 pytestmark = pytest.mark.slow
 ROOT = Path(__file__).resolve().parents[1]
@@ -101,36 +97,9 @@ def test_interrupted_then_resumed_equals_uninterrupted(reference, tmp_path):
     assert list(done.loc[kept, "wall_s"]) == list(ref.loc[kept, "wall_s"])
 
 
-def _free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def _wait_workers(address, n, timeout=60):
-    from distributed import Client
-
-    with Client(address, timeout="30s") as c:
-        c.wait_for_workers(n, timeout=timeout)
-
-
 def test_dask_cluster_gives_the_same_rows_and_survives_a_killed_worker(reference, tmp_path):
     f, out, _ = reference
-    port = _free_port()
-    addr = f"tcp://127.0.0.1:{port}"
-    dask = str(Path(sys.executable).parent / "dask")
-    env = dict(os.environ, PYTHONUNBUFFERED="1")
-    procs = [subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", str(port),
-                               "--no-dashboard"], stdout=subprocess.DEVNULL,
-                              stderr=subprocess.DEVNULL, env=env, start_new_session=True)]
-    try:
-        time.sleep(2)
-        for _ in range(2):
-            procs.append(subprocess.Popen(
-                [dask, "worker", addr, "--nworkers", "1", "--nthreads", "1", "--no-dashboard"],
-                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env,
-                start_new_session=True))
-        _wait_workers(addr, 2)
+    with dask_cluster(2) as (addr, workers):
         summary = run_sweep(f, tmp_path / "dask", scheduler=addr)
         assert summary["runs"] == 6
         pd.testing.assert_frame_equal(sweep_rows(tmp_path / "dask"), sweep_rows(out))
@@ -140,7 +109,7 @@ def test_dask_cluster_gives_the_same_rows_and_survives_a_killed_worker(reference
 
         def kill_one(done, total):
             if not killed["done"]:
-                os.killpg(procs[1].pid, signal.SIGKILL)
+                os.killpg(workers[0].pid, signal.SIGKILL)
                 killed["done"] = True
 
         run_sweep(f, tmp_path / "killed", scheduler=addr, progress=kill_one)
@@ -148,12 +117,6 @@ def test_dask_cluster_gives_the_same_rows_and_survives_a_killed_worker(reference
         df = sweep_rows(tmp_path / "killed")
         assert list(df["run"]) == list(range(6))
         pd.testing.assert_frame_equal(df, sweep_rows(out))
-    finally:
-        for p in procs:
-            try:
-                os.killpg(p.pid, signal.SIGKILL)
-            except ProcessLookupError:
-                pass
 
 
 #: ``main(argv)`` in this process (the sweep command's own process: tests/test_signals.py).

@@ -86,6 +86,16 @@ def _whole_flight(axes, t):
         ax.set_xlim(float(t[0]), float(t[-1]))
 
 
+def _finish_over_time(fig, axes, t, summary, what: str, path: Path, file: FigureFile) -> Path:
+    """A figure of stacked panels over the flight's time: the whole flight on every axis,
+    time under the last, the title (``what``) over the first, one legend, written."""
+    _whole_flight(axes, t)
+    axes[-1].set_xlabel(style.words("t_s"))
+    axes[0].set_title(style.run_title(summary, what), fontsize=10)
+    style.figure_legend(fig, axes)
+    return save_figure(fig, path, file)
+
+
 RUN_COLUMNS = ("t_s", "declared_mode", *(
     f"{s}_{w}_deg" for s in ("aileron", "elevator") for w in ("cmd", "true")))
 
@@ -158,12 +168,8 @@ def _surfaces(df, summary, faults, path: Path, file: FigureFile) -> Path:
         ax.set_ylabel(f"{surf} deflection (deg)")
         _mark_end(ax, summary, t[-1])
         ax.grid(alpha=0.3)
-    _whole_flight(axes, t)
-    axes[-1].set_xlabel(style.words("t_s"))
-    axes[0].set_title(style.run_title(summary, "control surfaces, commanded, true and "
-                                      "estimated"), fontsize=10)
-    style.figure_legend(fig, axes)
-    return save_figure(fig, path, file)
+    return _finish_over_time(fig, axes, t, summary, "control surfaces, commanded, true and "
+                             "estimated", path, file)
 
 
 def _probabilities(df, summary, faults, fdd, modes, plots: Path, file: FigureFile) -> Path:
@@ -197,12 +203,9 @@ def _probabilities(df, summary, faults, fdd, modes, plots: Path, file: FigureFil
     ax.grid(alpha=0.3)
     for a in axes:
         _mark_end(a, summary, t[-1])
-    _whole_flight(axes, t)
-    axes[-1].set_xlabel(style.words("t_s"))
-    axes[0].set_title(style.run_title(summary, "mode probabilities (raw, moving average, "
-                                      "decided) and the decision ratio"), fontsize=10)
-    style.figure_legend(fig, axes)
-    return save_figure(fig, plots / "probabilities", file)
+    return _finish_over_time(fig, axes, t, summary, "mode probabilities (raw, moving "
+                             "average, decided) and the decision ratio",
+                             plots / "probabilities", file)
 
 
 def _detectors(df, summary, faults, columns: list[str], path: Path,
@@ -228,12 +231,8 @@ def _detectors(df, summary, faults, columns: list[str], path: Path,
     _mark_faults(axes[0], bare)
     axes[0].set_yticks([])
     axes[0].set_ylabel("true mode", rotation=0, ha="right", va="center", fontsize=8)
-    _whole_flight(axes, t)
-    axes[-1].set_xlabel(style.words("t_s"))
-    axes[0].set_title(style.run_title(summary, "declared mode of each detector against the "
-                                      "true mode"), fontsize=10)
-    style.figure_legend(fig, axes)
-    return save_figure(fig, path, file)
+    return _finish_over_time(fig, axes, t, summary, "declared mode of each detector "
+                             "against the true mode", path, file)
 
 
 def _states(df, summary, faults, path: Path, file: FigureFile) -> Path:

@@ -181,6 +181,21 @@ def test_not_yaml_or_not_a_mapping(tmp_path, text, expect):
     assert r.returncode == 2 and expect in r.stderr and not (tmp_path / "out").exists()
 
 
+@pytest.mark.parametrize("text,expect", [
+    ("name: x\nduration_s: [1, 2\nseed: 3\n",
+     "line 3, column 5: expected ',' or ']', but got ':' (while parsing a flow sequence that "
+     "began at line 2, column 13)"),
+    ("a: 1\n b: 2\n", "line 2, column 3: mapping values are not allowed here"),
+    ("x: \"abc\n", "line 2, column 1: found unexpected end of stream (while scanning a quoted "
+     "scalar that began at line 1, column 4)")])
+def test_broken_yaml_is_placed_by_line_and_column(tmp_path, text, expect):
+    """The parser's finding and where it is (1-based), and where what it was reading began."""
+    scn = write(tmp_path, text)
+    r = main_in_process("validate", scn)
+    assert r.returncode == 2
+    assert r.stderr.strip() == f"{scn}: not valid YAML: {expect}"
+
+
 def test_every_error_is_reported_at_once(tmp_path):
     data = dict(SHORT, duration_s=-1, dt_s=0, typo=1)
     r = main_in_process("validate", write(tmp_path, data))

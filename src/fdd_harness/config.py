@@ -293,6 +293,28 @@ def read_text(path: str | Path, what: str = "a scenario or sweep file") -> str:
                            "YAML file"], file=str(p), expected="a UTF-8 YAML file") from None
 
 
+def _yaml_problem(exc: yaml.YAMLError) -> str:
+    """What the parser found and where (1-based line and column), then what it was reading
+    when it found it, e.g. ``line 2, column 1: expected ',' or ']', but got '<stream end>'
+    (while parsing a flow sequence that began at line 1, column 4)``."""
+    problem = getattr(exc, "problem", None)
+    mark = getattr(exc, "problem_mark", None)
+    if not problem:  # not a marked error: its first line
+        text = str(exc).strip()
+        return _cut_parser(text.splitlines()[0]) if text else type(exc).__name__
+    where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark is not None else ""
+    context, cmark = getattr(exc, "context", None), getattr(exc, "context_mark", None)
+    if context and cmark is not None and (mark is None or cmark.line != mark.line
+                                          or cmark.column != mark.column):
+        context = f"{context} that began at line {cmark.line + 1}, column {cmark.column + 1}"
+    return where + _cut_parser(problem) + (f" ({_cut_parser(context)})" if context else "")
+
+
+def _cut_parser(text: str, limit: int = 160) -> str:
+    """The parser's own words, which may quote the file: at most ``limit`` characters."""
+    return text if len(text) <= limit else text[:limit - 3] + "..."
+
+
 def read_yaml(path: str | Path, what: str = "a scenario or sweep file") -> Any:
     """Read one YAML file safely (:class:`_Loader`); raises :class:`ConfigError`."""
     p = Path(path)
@@ -304,9 +326,8 @@ def read_yaml(path: str | Path, what: str = "a scenario or sweep file") -> Any:
         finally:
             loader.dispose()
     except yaml.YAMLError as exc:
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise ConfigError([f"{p}: not valid YAML: {_cut(first) if len(first) > 200 else first}"
-                           ], file=str(p), expected="valid YAML") from None
+        raise ConfigError([f"{p}: not valid YAML: {_yaml_problem(exc)}"], file=str(p),
+                          expected="valid YAML") from None
     except RecursionError:
         raise ConfigError([f"{p}: nested too deeply"], file=str(p)) from None
 

@@ -50,7 +50,7 @@ from fdd_harness.detectors.sequential import THRESHOLDS, SequentialSettings
 from fdd_harness.estimation.identify import FitCache, healthy_mask
 from fdd_harness.estimation.onboard import OnboardModel
 from fdd_harness.flight_log import log_from_table
-from fdd_harness.scoring import by_fault_type, score_run
+from fdd_harness.scoring import by_fault_type, fault_scores, score_run
 
 AIRSPEED_MPS = 20.0
 DURATION_S = 90.0
@@ -199,13 +199,13 @@ def evaluate(flights: dict[str, dict[str, np.ndarray]], healthy: list[str],
         fault = SimpleNamespace(surface=f["surface"], kind=typ, start_s=ONSET_S, end_s=END_S)
         runs.append(score_run(logs[n].record.t_s, r.declared_modes, [fault],
                               skip_initial_s=0.0, clear_grace_s=2.0,
-                              surfaces=("aileron", "elevator", "rudder")))
+                              surfaces=("aileron", "elevator", "rudder")).as_dict())
         false_alarms[n] = [f"{a['mode']} at {a['start_s']:g} s" for a in runs[-1]["false_alarms"]
                            if a["start_s"] < ONSET_S]
-    table = by_fault_type(runs, lambda f: f["kind"])
+    table = by_fault_type(runs, lambda f: f.kind)
     for typ in table:
-        table[typ]["delays_s"] = [f["detection_delay_s"] for r in runs for f in r["faults"]
-                                  if f["kind"] == typ]
+        table[typ]["delays_s"] = [f.detection_delay_s for r in runs for f in fault_scores(r)
+                                  if f.kind == typ]
     return {"by_type": table, "thresholds": {THRESHOLDS[k]: round(v, 3) for k, v in th.items()},
             "false_alarms_before_onset": sum(len(v) for v in false_alarms.values()),
             "false_alarms": {n: v for n, v in false_alarms.items() if v},

@@ -220,13 +220,13 @@ def test_a_run_carries_its_false_alarms_per_flown_hour():
     modes = np.full(len(t), "none", dtype=object)
     for a in (100.0, 300.0, 500.0, 700.0, 900.0):  # five false alarms of 1 s
         modes[(t >= a) & (t < a + 1.0)] = "aileron"
-    r = score_run(t, modes, [], skip_initial_s=10.0)
+    r = score_run(t, modes, [], skip_initial_s=10.0).as_dict()
     hours = r["flown_s"] / 3600.0
     assert r["false_alarm_count"] == 5 and hours == pytest.approx(0.29)
     assert r["false_alarms_per_hour"] == pytest.approx(5 / hours)
     assert r["false_alarms_per_hour_ci95"] == poisson_rate_interval(5, hours).as_dict()
     assert cli._fa_rate(r) == "; 17.2 per flown hour, 95 % CI 5.6-40.2"
-    none = score_run(np.array([0.0, 0.1]), ["none", "none"], [], skip_initial_s=5.0)
+    none = score_run(np.array([0.0, 0.1]), ["none", "none"], [], skip_initial_s=5.0).as_dict()
     assert none["false_alarms_per_hour"] is None and none["false_alarms_per_hour_ci95"] is None
     assert cli._fa_rate(none) == ""
 
@@ -237,7 +237,7 @@ def _flight(n: int, spans: list[tuple[float, float, str]], faults) -> dict:
     for a, b, mode in spans:
         m[(t >= a - 1e-9) & (t < b - 1e-9)] = mode
     return score_run(t, list(m), faults, skip_initial_s=0.0, clear_grace_s=2.0,
-                     surfaces=MODE_SURFACES)
+                     surfaces=MODE_SURFACES).as_dict()
 
 
 def test_alfa_counts_carry_wilson_and_healthy_hours_poisson():

@@ -1,6 +1,8 @@
 """The scoring contract on hand-made declared-mode sequences, with exact expected numbers,
 and its invariants as property tests."""
 
+import dataclasses
+import json
 import math
 
 import numpy as np
@@ -11,6 +13,8 @@ from hypothesis import strategies as st
 from fdd_harness.scoring import (
     MISSED,
     STANDING,
+    FaultScore,
+    RunScore,
     declaration_spans,
     overlap_windows,
     score_run,
@@ -33,7 +37,7 @@ def declared(*spans, t=T):
 
 
 def run(d, faults, t=T, skip=10.0, grace=2.0):
-    return score_run(t, d, faults, skip_initial_s=skip, clear_grace_s=grace)
+    return score_run(t, d, faults, skip_initial_s=skip, clear_grace_s=grace).as_dict()
 
 
 AIL = fault("aileron", "lock_in_place", 30.0, 40.0, position_rad=0.05)
@@ -230,7 +234,7 @@ def scenario(draw):
 @given(scenario())
 def test_false_alarm_supported_and_undeclared_time_add_up_to_the_flown_time(case):
     t, d, faults, skip, grace = case
-    s = score_run(t, d, faults, skip_initial_s=skip, clear_grace_s=grace)
+    s = score_run(t, d, faults, skip_initial_s=skip, clear_grace_s=grace).as_dict()
     total = s["false_alarm_time_s"] + s["supported_time_s"] + s["undeclared_time_s"]
     assert math.isclose(total, s["flown_s"], abs_tol=1e-5)
     # false alarms are disjoint, ordered, after the skip, and each one mode
@@ -256,7 +260,8 @@ def _run(status, faults=(), flown=100.0, n_fa=0, t_fa=0.0, run=0):
 
 def _f(surface, detected, delay=None, first=None, standing="none", detectable=True,
        misisolated=False, clear=0.5):
-    return {"surface": surface, "detectable": detectable, "reached": True,
+    return {"surface": surface, "kind": "lock_in_place", "start_s": 30.0, "end_s": 40.0,
+            "detectable": detectable, "reached": True, "ended_in_run": True,
             "detected": detected, "detection_delay_s": delay,
             "first_declaration": None if first is None else {"mode": first, "start_s": 0},
             "misisolated": misisolated, "declared_at_onset": standing,
@@ -361,16 +366,38 @@ def test_a_detector_is_scored_on_the_surfaces_it_can_name():
     assert bank["faults"][0]["detectable"] is False and not bank["faults"][0]["detected"]
     assert bank["false_alarm_count"] == 1 and bank["healthy_false_alarm_count"] == 0
     wide = score_run(T, declared(("rudder", 30.5, 41), ("elevator", 60, 62)), [rud],
-                     skip_initial_s=10.0, surfaces=("aileron", "elevator", "rudder"))
+                     skip_initial_s=10.0, surfaces=("aileron", "elevator", "rudder")).as_dict()
     f = wide["faults"][0]
     assert f["detectable"] and f["detected"] and f["isolated"] and f["delay_s"] == 0.5
     assert wide["false_alarm_count"] == 1 and wide["healthy_false_alarm_count"] == 1
     # healthy time: the run after the skip, less the fault's window and its grace
     assert wide["healthy_s"] == pytest.approx(90.0 - 12.0)
     unk = score_run(T, declared(("unknown", 32, 45)), [rud], skip_initial_s=10.0,
-                    surfaces=("aileron", "elevator", "rudder", "engine"))
+                    surfaces=("aileron", "elevator", "rudder", "engine")).as_dict()
     f = unk["faults"][0]
     assert f["detected"] and f["delay_s"] == 2.0 and not f["isolated"]
     assert not f["misisolated"]  # it named nothing, wrongly or not
     # supported while the fault (and its grace) stands, a false alarm after
     assert [fa["start_s"] for fa in unk["false_alarms"]] == [42.0]
+
+
+def test_typed_scores_read_back_what_they_write():
+    """A run's scores are typed records with one serialisation: ``as_dict`` writes them (the
+    fields of summary.json, in that order), ``from_dict`` reads them back to equal records;
+    a fault the run never reached writes its first seven fields only."""
+    both = fault("elevator", "lock_in_place", 34.0, 38.0)
+    late = fault("elevator", "lock_in_place", 150.0, 160.0)  # after the run's end
+    sc = score_run(T, declared(("aileron", 30.5, 40.5), ("aileron+elevator", 50, 52)),
+                   [AIL, both, late], skip_initial_s=10.0)
+    assert isinstance(sc, RunScore) and isinstance(sc.faults[0], FaultScore)
+    written = sc.as_dict()
+    assert list(written) == [f.name for f in dataclasses.fields(RunScore)]
+    reached, _, unreached = written["faults"]
+    assert list(reached) == [f.name for f in dataclasses.fields(FaultScore)]
+    assert list(unreached) == list(FaultScore.HEAD) and unreached["reached"] is False
+    assert written["overlaps"] and written["false_alarms_per_hour_ci95"]["method"]
+    back = RunScore.from_dict(json.loads(json.dumps(written)))
+    assert back == sc and back.as_dict() == written
+    # a run's record holds more than its scores: the rest is left to its reader
+    assert RunScore.from_dict({**written, "status": "ok", "seed": 3}) == sc
+    assert FaultScore.from_dict(reached).delay_s == 0.5 and FaultScore.from_dict(reached).scored

@@ -14,6 +14,7 @@ import pytest
 from fdd_harness.scoring import (
     MISSED,
     STANDING,
+    FaultScore,
     by_fault_type,
     confusion_column,
     detection_times,
@@ -42,7 +43,7 @@ def modes_from(spans: list[tuple[float, float, str]], n: int) -> list[str]:
 def score(n, modes, faults, surfaces=MODE_SURFACES, grace=2.0):
     t = np.round(np.arange(n) * DT, 9)
     return score_run(t, modes, faults, skip_initial_s=0.0, clear_grace_s=grace,
-                     surfaces=surfaces)
+                     surfaces=surfaces).as_dict()
 
 
 def test_detection_delay_isolation_and_false_alarms_with_the_rudder():
@@ -53,7 +54,8 @@ def test_detection_delay_isolation_and_false_alarms_with_the_rudder():
     (f,) = s["faults"]
     assert f["detected"] and f["detection_delay_s"] == pytest.approx(1.0)
     assert f["isolated_as"] == "elevator" and not f["isolated"]  # the first declaration
-    assert f["delay_s"] == pytest.approx(0.4) and confusion_column(f) == "elevator"
+    assert f["delay_s"] == pytest.approx(0.4)
+    assert confusion_column(FaultScore.from_dict(f)) == "elevator"
     # the aileron at 10 s began in healthy flight; the elevator names a wrong surface
     assert s["false_alarm_count"] == 2 and s["healthy_false_alarm_count"] == 1
     assert s["false_alarms"][0] == {"mode": "aileron", "start_s": 10.0, "end_s": 11.0}
@@ -67,10 +69,10 @@ def test_a_declaration_standing_at_onset_never_detects():
     s = score(n, modes_from([(15.0, 40.0, "aileron")], n), faults)
     (f,) = s["faults"]
     assert not f["detected"] and f["declared_at_onset"] == "aileron"
-    assert confusion_column(f) == STANDING
+    assert confusion_column(FaultScore.from_dict(f)) == STANDING
     assert s["healthy_false_alarm_count"] == 1  # 15 .. 20 s
     s = score(n, ["none"] * n, faults)
-    assert confusion_column(s["faults"][0]) == MISSED
+    assert confusion_column(FaultScore.from_dict(s["faults"][0])) == MISSED
 
 
 def test_unknown_detects_but_does_not_isolate_and_outside_windows_is_a_false_alarm():
@@ -142,7 +144,7 @@ def test_aggregates_by_fault_type_and_per_healthy_hour():
     t = by_fault_type(flights)["elevator stuck_at_neutral"]
     assert (t["n"], t["detected"], t["isolated"], t["detected_any"]) == (2, 1, 1, 1)
     assert t["mean_delay_s"] == pytest.approx(1.0) and t["max_delay_s"] == pytest.approx(1.0)
-    assert by_fault_type(flights, lambda f: f["surface"])["elevator"]["n"] == 2
+    assert by_fault_type(flights, lambda f: f.surface)["elevator"]["n"] == 2
     fa = healthy_false_alarm_rate(flights)
     # healthy: 20 + 20 + 29.9 s
     assert fa["false_alarms"] == 1

@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from fdd_harness.config import json_ready
-from fdd_harness.scoring import SCORED
+from fdd_harness.scoring import SCORED, fault_scores, overlap_scores
 
 #: Per-fault columns ``f{j}_{field}`` of runs.csv: the scoring contract's per-fault fields
 #: (the first declaration flattened to its mode and start).
@@ -117,15 +117,15 @@ def flatten(rec: dict) -> dict[str, Any]:
         row[f"{prefix}method"] = det.get("method")
         row[f"{prefix}detector_status"] = det.get("status")
         row[f"{prefix}us_per_step"] = det.get("us_per_step")
-        for j, f in enumerate(det.get("faults") or []):
-            first = f.get("first_declaration") or {}
-            flat = {**f, "first_declaration_mode": first.get("mode"),
+        for j, f in enumerate(fault_scores(det) if det.get("faults") else ()):
+            first = f.first_declaration or {}
+            flat = {"first_declaration_mode": first.get("mode"),
                     "first_declaration_s": first.get("start_s")}
             for k in FAULT_FIELDS:
-                row[f"{prefix}f{j}_{k}"] = flat.get(k)
-        for j, o in enumerate(det.get("overlaps") or []):
+                row[f"{prefix}f{j}_{k}"] = flat[k] if k in flat else getattr(f, k)
+        for j, o in enumerate(overlap_scores(det)):
             for k in OVERLAP_FIELDS:
-                row[f"{prefix}o{j}_{k}"] = o.get(k)
+                row[f"{prefix}o{j}_{k}"] = getattr(o, k)
         for k in RUN_FIELDS:
             row[f"{prefix}{k}"] = det.get(k)
         fa = det.get("false_alarms") or []

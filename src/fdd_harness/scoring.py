@@ -41,7 +41,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Any
 
 import numpy as np
@@ -223,6 +223,148 @@ def bootstrap_percentile_interval(x: Sequence[float], q: float, *, seed: int = B
     return Interval(float(low), float(high), BOOTSTRAP, confidence, seed, resamples)
 
 
+# -- typed results -----------------------------------------------------------------------------
+#
+# What the referee gives per run, as typed records. ``as_dict`` is the one serialisation (the
+# fields of ``summary.json``, in file order); every reader of a written score reads it back
+# with ``from_dict`` (a key it does not know is left to the caller: a run's record holds more
+# than its scores).
+
+
+def _in_order(obj: Any, names: Sequence[str]) -> dict[str, Any]:
+    return {n: getattr(obj, n) for n in names}
+
+
+def _known(cls: type, d: Mapping[str, Any]) -> dict[str, Any]:
+    return {f.name: d[f.name] for f in fields(cls) if f.name in d}
+
+
+@dataclass(frozen=True)
+class FaultScore:
+    """One fault's scores (module docstring, "Per fault"). A fault the run never reached
+    carries its first seven fields only (``reached`` false, nothing scored)."""
+
+    surface: str
+    kind: str
+    start_s: float
+    end_s: float
+    detectable: bool
+    reached: bool
+    ended_in_run: bool | None = None
+    first_declaration: Mapping[str, Any] | None = None
+    isolated_as: str | None = None
+    delay_s: float | None = None
+    misisolated: bool | None = None
+    overisolated: bool | None = None
+    isolated: bool | None = None
+    detected: bool | None = None
+    detection_delay_s: float | None = None
+    declared_at_onset: str | None = None
+    time_to_clear_s: float | None = None
+    coverage: float | None = None
+    estimate_rms_deg: float | None = None
+    capacity_db: float | None = None
+
+    #: the fields of a fault the run never reached
+    HEAD = ("surface", "kind", "start_s", "end_s", "detectable", "reached", "ended_in_run")
+
+    @property
+    def scored(self) -> bool:
+        """Reached, and on a surface its detector can name: what the rates count."""
+        return bool(self.reached and self.detectable)
+
+    @property
+    def begun(self) -> bool:
+        """A declaration (of any mode) began in its window."""
+        return self.first_declaration is not None
+
+    def as_dict(self) -> dict[str, Any]:
+        if not self.reached:
+            return _in_order(self, self.HEAD)
+        out = _in_order(self, [f.name for f in fields(self)])
+        if self.first_declaration is not None:
+            out["first_declaration"] = dict(self.first_declaration)
+        return out
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> FaultScore:
+        return cls(**_known(cls, d))
+
+
+@dataclass(frozen=True)
+class OverlapScore:
+    """A window in which both surfaces are faulty (:func:`score_overlap`). One the run never
+    reached carries its first three fields only."""
+
+    start_s: float
+    end_s: float
+    reached: bool
+    isolated: bool | None = None
+    delay_s: float | None = None
+    declared_at_onset: str | None = None
+    coverage: float | None = None
+
+    HEAD = ("start_s", "end_s", "reached")
+
+    def as_dict(self) -> dict[str, Any]:
+        return _in_order(self, self.HEAD if not self.reached else [f.name for f in fields(self)])
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> OverlapScore:
+        return cls(**_known(cls, d))
+
+
+@dataclass(frozen=True)
+class RunScore:
+    """One run's scores (:func:`score_run`): the per-run fields of ``summary.json``.
+    ``false_alarms`` and ``declarations`` are spans as :meth:`Span.as_dict` writes them."""
+
+    faults: tuple[FaultScore, ...]
+    overlaps: tuple[OverlapScore, ...]
+    false_alarms: tuple[Mapping[str, Any], ...]
+    false_alarm_count: int
+    false_alarm_time_s: float
+    supported_time_s: float
+    undeclared_time_s: float
+    flown_s: float
+    false_alarms_per_hour: float | None
+    false_alarms_per_hour_ci95: Interval | None
+    healthy_s: float
+    healthy_false_alarm_count: int
+    agreement: float | None
+    declarations: tuple[Mapping[str, Any], ...]
+
+    def as_dict(self) -> dict[str, Any]:
+        out = _in_order(self, [f.name for f in fields(self)])
+        out["faults"] = [f.as_dict() for f in self.faults]
+        out["overlaps"] = [o.as_dict() for o in self.overlaps]
+        out["false_alarms"] = [dict(s) for s in self.false_alarms]
+        out["false_alarms_per_hour_ci95"] = _ci(self.false_alarms_per_hour_ci95)
+        out["declarations"] = [dict(s) for s in self.declarations]
+        return out
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> RunScore:
+        """A run's scores read back from its summary or its record (other keys ignored)."""
+        k = _known(cls, d)
+        k["faults"] = tuple(FaultScore.from_dict(f) for f in d["faults"])
+        k["overlaps"] = tuple(OverlapScore.from_dict(o) for o in d.get("overlaps") or ())
+        k["false_alarms"] = tuple(d["false_alarms"])
+        k["false_alarms_per_hour_ci95"] = Interval.from_dict(d["false_alarms_per_hour_ci95"])
+        k["declarations"] = tuple(d["declarations"])
+        return cls(**k)
+
+
+def fault_scores(run: Mapping[str, Any]) -> list[FaultScore]:
+    """A run's (or a run record's) faults, read back."""
+    return [FaultScore.from_dict(f) for f in run["faults"]]
+
+
+def overlap_scores(run: Mapping[str, Any]) -> list[OverlapScore]:
+    """A run's windows with both surfaces faulty, read back (none in an older record)."""
+    return [OverlapScore.from_dict(o) for o in run.get("overlaps") or ()]
+
+
 class _Timeline:
     """Sample times with their interval ends and weights."""
 
@@ -353,7 +495,7 @@ def _naming(d: np.ndarray, surface: str) -> np.ndarray:
 def score_fault(fault: Any, tl: _Timeline, d: np.ndarray, spans: list[Span], *,
                 clear_grace_s: float, estimate_rad: np.ndarray | None = None,
                 truth_rad: np.ndarray | None = None, sup: np.ndarray | None = None,
-                surfaces: Sequence[str] = BANK_SURFACES) -> dict[str, Any]:
+                surfaces: Sequence[str] = BANK_SURFACES) -> FaultScore:
     """One fault's scores (module docstring); ``estimate_rad``/``truth_rad``: the monitored
     surface's estimate and true effective position, for the RMS and capacity factor;
     ``surfaces``: what the detector can name (a fault elsewhere is not detectable by it)."""
@@ -365,7 +507,7 @@ def score_fault(fault: Any, tl: _Timeline, d: np.ndarray, spans: list[Span], *,
                            "end_s": _r(b), "detectable": mode is not None,
                            "reached": tl.end_s >= a, "ended_in_run": tl.end_s >= b}
     if not row["reached"]:
-        return row
+        return FaultScore(**row)
     hi = _edge(b + clear_grace_s)
     begun = [sp for sp in spans if a <= sp.start_s <= hi]
     names = [sp for sp in begun if mode is not None and _names(sp.mode, mode)]
@@ -417,7 +559,7 @@ def score_fault(fault: Any, tl: _Timeline, d: np.ndarray, spans: list[Span], *,
             row["estimate_rms_deg"] = round(math.degrees(rms), 5)
             row["capacity_db"] = (round(20 * math.log10(rms / peak), 3)
                                   if rms > 0 and peak > 0 else None)
-    return row
+    return FaultScore(**row)
 
 
 def overlap_windows(faults: Sequence[Any]) -> list[tuple[float, float]]:
@@ -445,7 +587,7 @@ def overlap_windows(faults: Sequence[Any]) -> list[tuple[float, float]]:
 
 
 def score_overlap(a: float, b: float, tl: _Timeline, d: np.ndarray, spans: list[Span], *,
-                  clear_grace_s: float) -> dict[str, Any]:
+                  clear_grace_s: float) -> OverlapScore:
     """A window in which both surfaces are faulty: ``isolated`` when a declaration of
     ``aileron+elevator`` begins in ``[start_s, end_s + clear_grace_s]`` (``delay_s`` to the
     first, from the window's start: the second fault's onset), ``declared_at_onset`` the mode
@@ -453,7 +595,7 @@ def score_overlap(a: float, b: float, tl: _Timeline, d: np.ndarray, spans: list[
     ``aileron+elevator``."""
     row: dict[str, Any] = {"start_s": _r(a), "end_s": _r(b), "reached": tl.end_s >= a}
     if not row["reached"]:
-        return row
+        return OverlapScore(**row)
     hi = _edge(b + clear_grace_s)
     dual = [sp for sp in spans if a <= sp.start_s <= hi
             and mode_surfaces(sp.mode) == frozenset(BANK_SURFACES)]
@@ -465,19 +607,19 @@ def score_overlap(a: float, b: float, tl: _Timeline, d: np.ndarray, spans: list[
         "declared_at_onset": str(d[k_a]) if k_a >= 0 else "none",
         "coverage": _r(float(np.sum(w * (d == BOTH_SURFACES)) / w.sum())) if w.sum() > 0 else None,
     })
-    return row
+    return OverlapScore(**row)
 
 
 def score_run(t_s: np.ndarray, declared: Sequence[str] | np.ndarray, faults: Sequence[Any], *,
               skip_initial_s: float, clear_grace_s: float = DEFAULT_CLEAR_GRACE_S,
               estimates: Mapping[str, tuple[np.ndarray, np.ndarray]] | None = None,
-              surfaces: Sequence[str] = BANK_SURFACES) -> dict[str, Any]:
+              surfaces: Sequence[str] = BANK_SURFACES) -> RunScore:
     """Score one run's declared modes against its faults (objects with ``surface``,
     ``kind``, ``start_s``, ``end_s``). ``estimates``: per mode surface, (estimate, truth) in
     rad; ``surfaces``: the surfaces the detector's modes can name (its faults elsewhere are
     not detectable by it, and its agreement with the truth is judged on these). Returns the
     per-run fields of ``summary.json`` (``false_alarms_per_hour`` over ``flown_s``, with its
-    exact Poisson interval)."""
+    exact Poisson interval) as a :class:`RunScore`."""
     if not (skip_initial_s >= 0 and clear_grace_s >= 0):
         raise ValueError(f"skip_initial_s {skip_initial_s} and clear_grace_s {clear_grace_s}:"
                          " expected >= 0")
@@ -508,22 +650,23 @@ def score_run(t_s: np.ndarray, declared: Sequence[str] | np.ndarray, faults: Seq
     # names a wrong surface while some fault stands (ALFA counts the two apart)
     healthy_fa = [s for s in fa if not windowed[s.k0]]
     flown_h = max(0.0, tl.end_s - skip) / 3600.0
-    return {
-        "faults": rows,
-        "overlaps": overlaps,
-        "false_alarms": [s.as_dict() for s in fa],
-        "false_alarm_count": len(fa),
-        "false_alarm_time_s": _r(sum(s.end_s - s.start_s for s in fa)),
-        "supported_time_s": _r(float(np.sum(w[declared_on & sup]))),
-        "undeclared_time_s": _r(float(np.sum(w[~declared_on]))),
-        "flown_s": _r(max(0.0, tl.end_s - skip)),
-        "false_alarms_per_hour": len(fa) / flown_h if flown_h > 0 else None,
-        "false_alarms_per_hour_ci95": _ci(poisson_rate_interval(len(fa), flown_h)),
-        "healthy_s": _r(float(np.sum(w[~windowed]))),
-        "healthy_false_alarm_count": len(healthy_fa),
-        "agreement": _r(float(np.mean(d[after] == truth[after]))) if after.any() else None,
-        "declarations": [s.as_dict() for s in spans],
-    }
+    return RunScore(
+        faults=tuple(rows),
+        overlaps=tuple(overlaps),
+        false_alarms=tuple(s.as_dict() for s in fa),
+        false_alarm_count=len(fa),
+        false_alarm_time_s=_r(sum(s.end_s - s.start_s for s in fa)),
+        supported_time_s=_r(float(np.sum(w[declared_on & sup]))),
+        undeclared_time_s=_r(float(np.sum(w[~declared_on]))),
+        flown_s=_r(max(0.0, tl.end_s - skip)),
+        false_alarms_per_hour=len(fa) / flown_h if flown_h > 0 else None,
+        # as written (rounded), so a record read back equals it
+        false_alarms_per_hour_ci95=Interval.from_dict(_ci(poisson_rate_interval(len(fa), flown_h))),
+        healthy_s=_r(float(np.sum(w[~windowed]))),
+        healthy_false_alarm_count=len(healthy_fa),
+        agreement=_r(float(np.mean(d[after] == truth[after]))) if after.any() else None,
+        declarations=tuple(s.as_dict() for s in spans),
+    )
 
 
 #: A stable attitude: bank within this and roll and pitch rates within STABLE_RATE_DPS,
@@ -598,10 +741,9 @@ def split_false_alarms(run: Mapping[str, Any], faults: Sequence[Any],
             [f for f, w in zip(fa, inside, strict=True) if w])
 
 
-def _scored_faults(run: Mapping[str, Any]) -> list[Mapping[str, Any]]:
+def _scored_faults(run: Mapping[str, Any]) -> list[FaultScore]:
     """A run's faults the run reached and its detector can name, in time order."""
-    fs = [f for f in run["faults"] if f.get("reached") and f.get("detectable")]
-    return sorted(fs, key=lambda f: f["start_s"])
+    return sorted((f for f in fault_scores(run) if f.scored), key=lambda f: f.start_s)
 
 
 def flight_counts(run: Mapping[str, Any], *, isolating: bool = False) -> dict[str, bool]:
@@ -615,8 +757,7 @@ def flight_counts(run: Mapping[str, Any], *, isolating: bool = False) -> dict[st
     faults = _scored_faults(run)
     fp = int(run["healthy_false_alarm_count"]) > 0
     if faults:
-        hit = (bool(faults[0]["isolated"]) if isolating
-               else any(f.get("first_declaration") is not None for f in faults))
+        hit = bool(faults[0].isolated) if isolating else any(f.begun for f in faults)
         return {"tp": hit, "fn": not hit, "fp": fp, "tn": False, "correct": hit and not fp}
     return {"tp": False, "fn": False, "fp": fp, "tn": not fp, "correct": not fp}
 
@@ -645,26 +786,27 @@ def _mean_max(x: Sequence[float]) -> tuple[float | None, float | None]:
 
 
 def by_fault_type(runs: Sequence[Mapping[str, Any]],
-                  type_of: Any = lambda f: f"{f['surface']} {f['kind']}"
+                  type_of: Any = lambda f: f"{f.surface} {f.kind}"
                   ) -> dict[str, dict[str, Any]]:
-    """Per fault type (``type_of(fault row)``; default: surface and kind) over the faults the
+    """Per fault type (``type_of(`` :class:`FaultScore` ``)``; default: surface and kind) over
+    the faults the
     runs reached and their detector can name: ``n``, ``detected``, ``isolated``,
     ``detected_any`` (a declaration of any mode begun in the window), ``mean_delay_s`` and
     ``max_delay_s`` of ``detection_delay_s`` over the detected ones, and
     ``mean_delay_any_s`` / ``max_delay_any_s`` of the first declaration's ``delay_s``; and
     ``detection_rate`` (detected / n) and ``isolation_rate`` (isolated / n), each with its
     Wilson interval."""
-    groups: dict[str, list[Mapping[str, Any]]] = {}
+    groups: dict[str, list[FaultScore]] = {}
     for r in runs:
         for f in _scored_faults(r):
             groups.setdefault(str(type_of(f)), []).append(f)
     out = {}
     for typ, fs in sorted(groups.items()):
-        det = [f["detection_delay_s"] for f in fs if f["detected"]]
-        anyd = [f["delay_s"] for f in fs if f.get("first_declaration") is not None]
+        det = [f.detection_delay_s for f in fs if f.detected]
+        anyd = [f.delay_s for f in fs if f.begun]
         mean, mx = _mean_max(det)
         mean_a, max_a = _mean_max(anyd)
-        iso = sum(bool(f["isolated"]) for f in fs)
+        iso = sum(bool(f.isolated) for f in fs)
         out[typ] = {"n": len(fs), "detected": len(det),
                     "isolated": iso,
                     "detected_any": len(anyd),
@@ -690,8 +832,7 @@ def healthy_false_alarm_rate(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any
 def detection_times(runs: Sequence[Mapping[str, Any]]) -> dict[str, float | None]:
     """Mean and max of the first declaration's delay over every fault a declaration was
     begun for (the ICRA 2019 paper's detection time: any mode)."""
-    d = [f["delay_s"] for r in runs for f in _scored_faults(r)
-         if f.get("first_declaration") is not None]
+    d = [f.delay_s for r in runs for f in _scored_faults(r) if f.begun]
     mean, mx = _mean_max(d)
     return {"mean_detection_s": mean, "max_detection_s": mx}
 
@@ -717,13 +858,12 @@ def _rate(k: int, n: int) -> float | None:
     return k / n if n else None
 
 
-def confusion_column(fault: Mapping[str, Any]) -> str:
+def confusion_column(fault: FaultScore) -> str:
     """Where a scored fault goes in the confusion matrix: the first declaration's mode, else
     ``standing at onset`` (a declaration standing when it began), else ``missed``."""
-    first = fault.get("first_declaration")
-    if first:
-        return str(first["mode"])
-    if fault.get("declared_at_onset", "none") not in ("none", None):
+    if fault.first_declaration:
+        return str(fault.first_declaration["mode"])
+    if fault.declared_at_onset not in ("none", None):
         return STANDING
     return MISSED
 
@@ -749,16 +889,16 @@ def score_sweep(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
             for r in runs if r["status"] == "lost"]
     failed = [{"run": r["run"], "seed": r.get("seed"), "reason": r.get("reason") or ""}
               for r in runs if r["status"] not in SCORED]
-    faults = [f for r in ok for f in r["faults"] if f.get("reached")]
+    faults = [f for r in ok for f in fault_scores(r) if f.reached]
     per: dict[str, Any] = {}
     for group in (*MODE_SURFACES, "all"):
-        fs = [f for f in faults if f["detectable"]
-              and (group == "all" or SURFACE_MODE[f["surface"]] == group)]
+        fs = [f for f in faults if f.detectable
+              and (group == "all" or SURFACE_MODE[f.surface] == group)]
         if not fs:
             continue
-        det = [f for f in fs if f["detected"]]
-        mis = sum(bool(f["misisolated"]) for f in fs)
-        iso = sum(bool(f.get("isolated")) for f in fs)
+        det = [f for f in fs if f.detected]
+        mis = sum(bool(f.misisolated) for f in fs)
+        iso = sum(bool(f.isolated) for f in fs)
         per[group] = {
             "faults": len(fs),
             "detected": len(det),
@@ -767,45 +907,44 @@ def score_sweep(runs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
             "misisolated": mis,
             "misisolation_rate": _rate(mis, len(fs)),
             "misisolation_rate_ci95": _ci(wilson_interval(mis, len(fs))),
-            "overisolated": sum(bool(f.get("overisolated")) for f in fs),
+            "overisolated": sum(bool(f.overisolated) for f in fs),
             "isolated": iso,
             "isolation_rate": _rate(iso, len(fs)),
             "isolation_rate_ci95": _ci(wilson_interval(iso, len(fs))),
-            "standing_at_onset": sum(f["declared_at_onset"] not in ("none", None)
-                                     for f in fs),
-            "delay_s": _stats([f["detection_delay_s"] for f in det], intervals=True),
-            "time_to_clear_s": _stats([f["time_to_clear_s"] for f in fs]),
-            "never_cleared": sum(f["time_to_clear_s"] is None for f in fs),
-            "coverage": _stats([f["coverage"] for f in fs]),
-            "estimate_rms_deg": _stats([f.get("estimate_rms_deg") for f in fs]),
-            "capacity_db": _stats([f.get("capacity_db") for f in fs]),
+            "standing_at_onset": sum(f.declared_at_onset not in ("none", None) for f in fs),
+            "delay_s": _stats([f.detection_delay_s for f in det], intervals=True),
+            "time_to_clear_s": _stats([f.time_to_clear_s for f in fs]),
+            "never_cleared": sum(f.time_to_clear_s is None for f in fs),
+            "coverage": _stats([f.coverage for f in fs]),
+            "estimate_rms_deg": _stats([f.estimate_rms_deg for f in fs]),
+            "capacity_db": _stats([f.capacity_db for f in fs]),
         }
     flown = sum(float(r["flown_s"]) for r in ok)
     n_fa = sum(int(r["false_alarm_count"]) for r in ok)
     t_fa = sum(float(r["false_alarm_time_s"]) for r in ok)
     confusion: dict[str, dict[str, int]] = {}
     for f in faults:
-        truth = SURFACE_MODE[f["surface"]]
+        truth = SURFACE_MODE[f.surface]
         col = confusion_column(f)
         confusion.setdefault(truth, {}).setdefault(col, 0)
         confusion[truth][col] += 1
     free = [r for r in ok if not r["faults"]]
-    both = [o for r in ok for o in r.get("overlaps") or [] if o.get("reached")]
+    both = [o for r in ok for o in overlap_scores(r) if o.reached]
     dual = None
     if both:
-        iso = [o for o in both if o["isolated"]]
+        iso = [o for o in both if o.isolated]
         dual = {"windows": len(both), "isolated": len(iso),
                 "isolation_rate": _rate(len(iso), len(both)),
                 "isolation_rate_ci95": _ci(wilson_interval(len(iso), len(both))),
-                "delay_s": _stats([o["delay_s"] for o in iso], intervals=True),
-                "coverage": _stats([o["coverage"] for o in both])}
+                "delay_s": _stats([o.delay_s for o in iso], intervals=True),
+                "coverage": _stats([o.coverage for o in both])}
     return {
         "runs": len(runs), "ok": len(ok) - len(lost), "lost": len(lost), "scored": len(ok),
         "failed": len(failed), "failed_runs": failed, "lost_runs": lost,
         "lost_rate": _rate(len(lost), len(ok)),
         "lost_rate_ci95": _ci(wilson_interval(len(lost), len(ok))),
         "surfaces": per,
-        "undetectable_faults": sum(not f["detectable"] for f in faults),
+        "undetectable_faults": sum(not f.detectable for f in faults),
         "flown_h": flown / 3600.0,
         "false_alarm_count": n_fa,
         "false_alarms_per_hour": n_fa / (flown / 3600.0) if flown > 0 else None,

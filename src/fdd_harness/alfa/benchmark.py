@@ -71,6 +71,7 @@ from fdd_harness.flight_log import log_from_table
 from fdd_harness.output.record import atomic_write, check_out_dir, replace_dir
 from fdd_harness.progress import Progress
 from fdd_harness.scoring import (
+    FaultScore,
     by_fault_type,
     confusion_column,
     detection_times,
@@ -99,10 +100,9 @@ FAILURE_TYPES = {
 }
 
 
-def failure_type(fault: Mapping[str, Any]) -> str:
+def failure_type(fault: FaultScore) -> str:
     """A scored fault's type (:data:`FAILURE_TYPES`; else surface and kind)."""
-    return FAILURE_TYPES.get((fault["surface"], fault["kind"]),
-                             f"{fault['surface']}_{fault['kind']}")
+    return FAILURE_TYPES.get((fault.surface, fault.kind), f"{fault.surface}_{fault.kind}")
 
 
 #: Keipour, Mousaei, Scherer, ICRA 2019, Table I (22 flights; detection only).
@@ -349,21 +349,22 @@ def score_flight(f: Flight, res, cfg: BenchmarkSettings) -> dict[str, Any]:
     run = score_run(f.record.t_s, res.declared_modes, f.faults,
                     skip_initial_s=cfg.skip_initial_s, clear_grace_s=cfg.clear_grace_s,
                     surfaces=surfaces_of_modes(res.modes))
-    healthy, wrong = split_false_alarms(run, f.faults, cfg.clear_grace_s)
+    written = run.as_dict()  # the aggregates read a run as it is written
+    healthy, wrong = split_false_alarms(written, f.faults, cfg.clear_grace_s)
     failures = []
-    for row in run["faults"]:
+    for row in run.faults:
         failures.append({
-            "surface": row["surface"], "kind": row["kind"], "type": failure_type(row),
-            "onset_s": row["start_s"], "end_s": row["end_s"],
-            "detected": bool(row.get("detected")), "isolated": bool(row.get("isolated")),
+            "surface": row.surface, "kind": row.kind, "type": failure_type(row),
+            "onset_s": row.start_s, "end_s": row.end_s,
+            "detected": bool(row.detected), "isolated": bool(row.isolated),
             "isolated_as": confusion_column(row),
-            "delay_s": row.get("detection_delay_s"), "delay_any_s": row.get("delay_s"),
-            "declared_at_onset": row.get("declared_at_onset")})
+            "delay_s": row.detection_delay_s, "delay_any_s": row.delay_s,
+            "declared_at_onset": row.declared_at_onset})
     return {"flight": f.name, "sequence": f.imported.record["sequence"],
-            "failures": failures, "false_alarms": run["healthy_false_alarm_count"],
+            "failures": failures, "false_alarms": run.healthy_false_alarm_count,
             "false_alarm_spans": healthy, "wrong_surface_declarations": wrong,
-            "healthy_s": run["healthy_s"], "declarations": run["declarations"],
-            "_run": run}
+            "healthy_s": run.healthy_s, "declarations": written["declarations"],
+            "_run": written}
 
 
 #: The intervals (the referee's) a detector's summary carries beside its figures.

@@ -21,8 +21,9 @@ from fdd_harness.detectors.base import (
     needs,
     run_detector,
 )
+from fdd_harness.experiments.detector_entry import detector_entry, failed_entry
 from fdd_harness.flight_log import AIR_COLUMNS, DT_TOLERANCE_S, Log, LogError, read_log
-from fdd_harness.scoring import score_run
+from fdd_harness.scoring import declaration_spans, score_run, true_modes
 from fdd_harness.vocabulary import (
     MODE_SURFACES,
     mode_surfaces,
@@ -171,37 +172,25 @@ def replay(log_path: str | Path | Log, scn=None, *,
             res = run_detector(d.detector, d.settings, rec, d.model)
         except DetectorError as exc:  # a plug-in that could not start: it failed, not the log
             table[key] = np.full(rec.n, "none", dtype=object)
-            detectors[name] = {"method": d.detector.name, "origin": d.detector.origin,
-                               "status": "failed", "reason": str(exc)}
+            detectors[name] = failed_entry(d, str(exc))
             primary = primary or name
             continue
         table[key] = res.declared_modes
-        entry: dict[str, Any] = {"method": d.detector.name, "origin": d.detector.origin,
-                                 "modes": list(res.modes),
-                                 "status": "failed" if res.failed_at else "ok", **res.cost(),
-                                 "filter_repairs": res.repairs,
-                                 "onboard_model": d.model.describe()}
-        if res.failed_at:
-            entry["reason"] = res.reason(rec.t_s)
         if faults is not None:
-            entry.update(score_run(rec.t_s, res.declared_modes, faults,
-                                   skip_initial_s=scn.report.skip_initial_s,
-                                   clear_grace_s=scn.report.clear_grace_s,
-                                   surfaces=surfaces_of_modes(res.modes)))
-        else:
-            from fdd_harness.scoring import declaration_spans
-
-            entry["declarations"] = [s.as_dict() for s in
-                                     declaration_spans(rec.t_s, res.declared_modes)
-                                     if s.mode != "none"]
-        entry["settings"] = res.settings
-        detectors[name] = entry
+            detectors[name] = detector_entry(
+                res, d, rec.t_s, score_run(rec.t_s, res.declared_modes, faults,
+                                           skip_initial_s=scn.report.skip_initial_s,
+                                           clear_grace_s=scn.report.clear_grace_s,
+                                           surfaces=surfaces_of_modes(res.modes)))
+        else:  # no truth: the declarations alone
+            detectors[name] = detector_entry(
+                res, d, rec.t_s, None,
+                declarations=[s.as_dict() for s in declaration_spans(rec.t_s, res.declared_modes)
+                              if s.mode != "none"])
         primary = primary or name
     if log.true_mode is not None:
         table["true_mode"] = log.true_mode
     elif faults:
-        from fdd_harness.scoring import true_modes
-
         table["true_mode"] = true_modes(rec.t_s, faults)
     head = detectors[primary]
     notes = []

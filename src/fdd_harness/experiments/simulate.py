@@ -14,11 +14,12 @@ from fdd_harness.config import file_sha256
 from fdd_harness.detectors.base import DetectorError, DetectorResult, OnlineDetector, Record
 from fdd_harness.detectors.base import run_detector as run_one_detector
 from fdd_harness.estimation.model import STATE_NAMES
+from fdd_harness.experiments.detector_entry import detector_entry, failed_entry
 from fdd_harness.experiments.plan import RunPlan, ScoringPlan, plan_run
 from fdd_harness.experiments.scenario import Scenario
 from fdd_harness.flight.fly import FlightRecord, fly
 from fdd_harness.flight.plant import TX, Plant, PlantError
-from fdd_harness.scoring import flight_outcome, score_run, true_modes
+from fdd_harness.scoring import RunScore, flight_outcome, score_run, true_modes
 from fdd_harness.signals import MEAS_NAMES, MX
 from fdd_harness.vocabulary import surfaces_of_modes
 
@@ -104,16 +105,12 @@ def run_plan(plan: RunPlan, *, plant: Plant | None = None,
     if reason:
         summary["reason_kind"] = kind
         summary["reason"] = reason
-    summary.update(score(plan.scoring, rec, head, head.modes))
-    summary["detectors"] = {}
-    for d in plan.detectors:
-        if d.name in results:
-            summary["detectors"][d.name] = detector_summary(plan.scoring, rec, results[d.name],
-                                                            d)
-        else:
-            summary["detectors"][d.name] = {"method": d.detector.name, "status": "failed",
-                                            "reason": problems[d.name],
-                                            "origin": d.detector.origin}
+    scores = {name: score(plan.scoring, rec, res) for name, res in results.items()}
+    summary.update(scores[primary.name].as_dict())  # the primary's, scored once
+    summary["detectors"] = {
+        d.name: (detector_entry(results[d.name], d, rec.t_s, scores[d.name])
+                 if d.name in results else failed_entry(d, problems[d.name]))
+        for d in plan.detectors}
     summary["flight"] = flight_outcome(rec.t_s, rec.truth, plan.scoring.faults, rec.status,
                                        rec.reconfiguration, plan.scoring.start_altitude_m)
     wall = time.perf_counter() - t_wall
@@ -128,7 +125,7 @@ def run_plan(plan: RunPlan, *, plant: Plant | None = None,
     return Outcome(summary, frame, results)
 
 
-def score(scoring: ScoringPlan, rec: FlightRecord, det: DetectorResult, modes) -> dict:
+def score(scoring: ScoringPlan, rec: FlightRecord, det: DetectorResult) -> RunScore:
     """The scoring contract's per-run fields (:func:`fdd_harness.scoring.score_run`) of one
     detector against the run's faults."""
     truth = {"aileron": rec.truth[:, TX["aileron_eff_rad"]],
@@ -137,24 +134,7 @@ def score(scoring: ScoringPlan, rec: FlightRecord, det: DetectorResult, modes) -
     return score_run(rec.t_s, det.declared_modes, scoring.faults,
                      skip_initial_s=scoring.skip_initial_s,
                      clear_grace_s=scoring.clear_grace_s, estimates=est,
-                     surfaces=surfaces_of_modes(modes))
-
-
-def detector_summary(scoring: ScoringPlan, rec: FlightRecord, det: DetectorResult,
-                     plan) -> dict:
-    """One detector's entry in ``summary.json``'s ``detectors``: method, origin, modes,
-    status, cost, effective settings, onboard model and its scores."""
-    status = "ok" if not det.failed_at else "failed"
-    out = {"method": det.method, "modes": list(det.modes), "status": status}
-    if det.failed_at:
-        out["reason"] = det.reason(rec.t_s)
-    out.update(det.cost())
-    out["filter_repairs"] = det.repairs
-    out.update(score(scoring, rec, det, det.modes))
-    out["settings"] = det.settings
-    out["origin"] = plan.detector.origin
-    out["onboard_model"] = plan.model.describe()
-    return out
+                     surfaces=surfaces_of_modes(det.modes))
 
 
 def decision_ratio(filtered: np.ndarray) -> np.ndarray:

@@ -14,7 +14,7 @@ import pandas as pd
 
 from fdd_harness import rows
 from fdd_harness.rows import scored_runs
-from fdd_harness.scoring import SCORED, score_flights, score_sweep
+from fdd_harness.scoring import SCORED, fault_scores, score_flights, score_sweep
 from fdd_harness.vocabulary import MODE_SURFACES, SURFACE_MODE
 
 NOISE_KEYS = {"velocity_mps": "sensors.noise_std.velocity_mps",
@@ -54,8 +54,7 @@ def tolerable_noise(runs: list[dict], surface: str, threshold_db: float) -> dict
                 key=lambda r: float(r[first]))
     xs, caps = [], []
     for r in ok:
-        vals = [f.get("capacity_db") for f in r["faults"]
-                if SURFACE_MODE.get(str(f.get("surface"))) == surface]
+        vals = [f.capacity_db for f in fault_scores(r) if SURFACE_MODE.get(f.surface) == surface]
         vals = [float(v) for v in vals if v is not None and math.isfinite(float(v))]
         if vals:
             xs.append({k: float(r[c]) for k, c in keys.items()})

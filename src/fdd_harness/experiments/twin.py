@@ -459,12 +459,12 @@ def failure_types(real: Sequence[Any], calibrated: Sequence[str], arx: PerAxisAr
         if not f.faults:
             continue
         run = score(f.record, f.faults)
-        for row in run["faults"]:
+        for row in run.faults:
             t = failure_type(row)
             real_rows.setdefault(t, []).append({
                 "flight": f.name, "calibrated_on": f.name in calibrated,
-                "detected": bool(row.get("detected")), "isolated": bool(row.get("isolated")),
-                "delay_s": row.get("detection_delay_s")})
+                "detected": bool(row.detected), "isolated": bool(row.isolated),
+                "delay_s": row.detection_delay_s})
     twin_rows: dict[str, list] = {}
     for i, (t, variants) in enumerate(TWIN_FAILURES.items()):
         for j in range(flights_per_type):
@@ -476,12 +476,11 @@ def failure_types(real: Sequence[Any], calibrated: Sequence[str], arx: PerAxisAr
             rec = Record(rec.t_s, rec.meas, rec.cmd, 0.1, rec.channels)
             ns = SimpleNamespace(surface=surface, kind=kind, start_s=fault.start_s,
                                  end_s=min(fault.end_s, float(rec.t_s[-1])))
-            row = score(rec, (ns,))["faults"][0]
+            row = score(rec, (ns,)).faults[0]
             twin_rows.setdefault(t, []).append({
                 "seed": s, "surface": surface, "kind": kind, "status": status,
-                "onset_s": round(fault.start_s, 3), "detected": bool(row.get("detected")),
-                "isolated": bool(row.get("isolated")),
-                "delay_s": row.get("detection_delay_s")})
+                "onset_s": round(fault.start_s, 3), "detected": bool(row.detected),
+                "isolated": bool(row.isolated), "delay_s": row.detection_delay_s})
     out = {}
     for t in TWIN_FAILURES:
         tw, rl = tally(twin_rows.get(t, [])), tally(real_rows.get(t, []))

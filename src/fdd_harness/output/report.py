@@ -9,6 +9,7 @@ in their mode's colour, the same colour as the mode's probability line.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import re
 from pathlib import Path
@@ -23,6 +24,7 @@ import pandas as pd  # noqa: E402
 from fdd_harness.estimation.model import STATE_NAMES  # noqa: E402
 from fdd_harness.output import style  # noqa: E402
 from fdd_harness.output.style import PNG, FigureFile, save_figure  # noqa: E402
+from fdd_harness.scoring import FaultScore  # noqa: E402
 from fdd_harness.vocabulary import (  # noqa: E402
     BANK_MODES,
     NO_FAULT,
@@ -52,16 +54,16 @@ def _mark_faults(ax, faults, surface_mode=None, *, detection=True, clearing=True
     """Shade each fault window; dashed line at the onset, dash-dot at the detection, dotted
     where the declaration cleared (each labelled once a figure by :func:`_legend`)."""
     for f in faults:
-        mode = SURFACE_MODE.get(f["surface"], f["surface"])
-        if (surface_mode is not None and mode != surface_mode) or not f.get("reached", True):
+        mode = SURFACE_MODE.get(f.surface, f.surface)
+        if (surface_mode is not None and mode != surface_mode) or not f.reached:
             continue
-        ax.axvspan(f["start_s"], f["end_s"], **style.FAULT_SHADE, label=MARKS["window"])
-        ax.axvline(f["start_s"], color="k", ls="--", lw=0.9, label=MARKS["onset"])
-        if detection and f.get("detected") and f.get("detection_delay_s") is not None:
-            ax.axvline(f["start_s"] + f["detection_delay_s"], color="k", lw=1.3, ls="-.",
+        ax.axvspan(f.start_s, f.end_s, **style.FAULT_SHADE, label=MARKS["window"])
+        ax.axvline(f.start_s, color="k", ls="--", lw=0.9, label=MARKS["onset"])
+        if detection and f.detected and f.detection_delay_s is not None:
+            ax.axvline(f.start_s + f.detection_delay_s, color="k", lw=1.3, ls="-.",
                        label=MARKS["detected"])
-            if clearing and f.get("time_to_clear_s") is not None:
-                ax.axvline(f["end_s"] + f["time_to_clear_s"], color="k", lw=1.1, ls=":",
+            if clearing and f.time_to_clear_s is not None:
+                ax.axvline(f.end_s + f.time_to_clear_s, color="k", lw=1.1, ls=":",
                            label=MARKS["cleared"])
 
 
@@ -137,7 +139,7 @@ def run_plots(out_dir: str | Path, file: FigureFile = PNG) -> list[Path]:
     out_dir = Path(out_dir)
     df = pd.read_csv(out_dir / "timeseries.csv")
     summary = json.loads((out_dir / "summary.json").read_text())
-    faults = summary.get("faults", [])
+    faults = [FaultScore.from_dict(f) for f in summary.get("faults", [])]
     fdd = (summary.get("config") or {}).get("fdd", {})
     plots = out_dir / "plots"
     written = [_surfaces(df, summary, faults, plots / "surfaces", file)]
@@ -148,7 +150,7 @@ def run_plots(out_dir: str | Path, file: FigureFile = PNG) -> list[Path]:
     if others:
         written.append(_detectors(df, summary, faults, others, plots / "detectors", file))
     written.append(_states(df, summary, faults, plots / "states", file))
-    zoomed = [f for f in faults if f.get("reached")]
+    zoomed = [f for f in faults if f.reached]
     if zoomed:
         written.append(_onsets(df, summary, zoomed, plots / "onsets", file))
     return written
@@ -220,7 +222,7 @@ def _detectors(df, summary, faults, columns: list[str], path: Path,
                              sharex=True, squeeze=False)
     axes = axes[:, 0]
     truth = df["true_mode"].astype(str).to_numpy() if "true_mode" in df else None
-    bare = [{**f, "detected": False} for f in faults]  # onsets only: delays differ
+    bare = [dataclasses.replace(f, detected=False) for f in faults]  # onsets: delays differ
     for ax, col, name in zip(axes[1:], cols, names, strict=True):
         _mark_faults(ax, faults if col == "declared_mode" else bare)
         _fill_modes(ax, t, df[col].astype(str).to_numpy(), what="mode")
@@ -264,9 +266,9 @@ def _onsets(df: pd.DataFrame, summary: dict, faults: list[dict], path: Path,
     n = len(faults)
     fig, axes = plt.subplots(2, n, figsize=(4.2 * n + 2.2, 6), squeeze=False)
     for j, f in enumerate(faults):
-        lo, hi = f["start_s"] + ZOOM_S[0], f["start_s"] + ZOOM_S[1]
+        lo, hi = f.start_s + ZOOM_S[0], f.start_s + ZOOM_S[1]
         w = (t >= lo) & (t <= hi)
-        mode = SURFACE_MODE.get(f["surface"])
+        mode = SURFACE_MODE.get(f.surface)
         a1, a2 = axes[0, j], axes[1, j]
         surf = mode if mode in ("aileron", "elevator") else "aileron"  # a rudder fault:
         a1.plot(t[w], df.loc[w, f"{surf}_cmd_deg"], color=style.COMMANDED, lw=0.8,  # the
@@ -288,12 +290,12 @@ def _onsets(df: pd.DataFrame, summary: dict, faults: list[dict], path: Path,
             _mark_faults(a, [f], clearing=False)  # the clearing is past the zoom
             a.set_xlim(lo, hi)
             a.grid(alpha=0.3)
-        verdict = (f"detected after {f['detection_delay_s']:.2f} s" if f.get("detected") else
-                   "not detected" if f.get("detectable") else "no mode for this surface")
+        verdict = (f"detected after {f.detection_delay_s:.2f} s" if f.detected else
+                   "not detected" if f.detectable else "no mode for this surface")
         names = [m for m in ("aileron", "elevator") if m in mode_surfaces(
-            (f.get("first_declaration") or {}).get("mode", "none"))]
-        first = f" (first: {'+'.join(names)})" if names and not f.get("detected") else ""
-        a1.set_title(f"{f['surface']} {f['kind'].replace('_', ' ')} at {f['start_s']:g} s"
+            (f.first_declaration or {}).get("mode", "none"))]
+        first = f" (first: {'+'.join(names)})" if names and not f.detected else ""
+        a1.set_title(f"{f.surface} {f.kind.replace('_', ' ')} at {f.start_s:g} s"
                      f"\n{verdict}{first}", fontsize=9)
     fig.suptitle(style.run_title(summary, f"each fault onset, {ZOOM_S[0]:+g} s to "
                                  f"{ZOOM_S[1]:+g} s"))
@@ -315,5 +317,6 @@ def replay_plots(out_dir: str | Path, file: FigureFile = PNG) -> list[Path]:
     summary = {**summary, "scenario": f"replay of {Path(summary['log_file']).name}",
                "seed": None}
     others = [c for c in df.columns if c.startswith("declared_mode_")]
-    return [_detectors(df, summary, summary.get("faults", []), others,
+    faults = [FaultScore.from_dict(f) for f in summary.get("faults", [])]
+    return [_detectors(df, summary, faults, others,
                        out_dir / "plots" / "detectors", file)]

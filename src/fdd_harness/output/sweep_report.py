@@ -18,7 +18,7 @@ from fdd_harness.output import style  # noqa: E402
 from fdd_harness.output.search_report import Score, parameter_figure  # noqa: E402
 from fdd_harness.output.style import PNG, FigureFile, save_figure  # noqa: E402
 from fdd_harness.rows import read_records, scored_runs  # noqa: E402
-from fdd_harness.scoring import MISSED, SCORED, STANDING  # noqa: E402
+from fdd_harness.scoring import MISSED, SCORED, STANDING, fault_scores  # noqa: E402
 from fdd_harness.vocabulary import MODE_SURFACES, SURFACE_MODE  # noqa: E402
 
 
@@ -75,9 +75,9 @@ def sweep_plots(out_dir: str | Path, file: FigureFile = PNG) -> list[Path]:
     if ramp:  # values ramped in run order: scores along the ramp, as the paper's Fig. 8-9
         fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
         for surf in MODE_SURFACES:
-            pts = sorted((float(r[xkey]), f.get("estimate_rms_deg"), f.get("capacity_db"))
-                         for r in runs for f in r["faults"]
-                         if SURFACE_MODE[f["surface"]] == surf and r.get(xkey) is not None)
+            pts = sorted((float(r[xkey]), f.estimate_rms_deg, f.capacity_db)
+                         for r in runs for f in fault_scores(r)
+                         if SURFACE_MODE[f.surface] == surf and r.get(xkey) is not None)
             if pts:
                 x = [p[0] for p in pts]
                 a1.plot(x, [np.nan if p[1] is None else p[1] for p in pts], "o-", ms=3,
@@ -100,9 +100,9 @@ def sweep_plots(out_dir: str | Path, file: FigureFile = PNG) -> list[Path]:
         written.append(_parameters(summary, records, runs, plots / "parameters", file))
 
     fig, ax = plt.subplots(figsize=(8, 4.2))
-    delays = {s: [f["detection_delay_s"] for r in runs for f in r["faults"]
-                  if SURFACE_MODE[f["surface"]] == s and f.get("detected")
-                  and f.get("detection_delay_s") is not None] for s in MODE_SURFACES}
+    delays = {s: [f.detection_delay_s for r in runs for f in fault_scores(r)
+                  if SURFACE_MODE[f.surface] == s and f.detected
+                  and f.detection_delay_s is not None] for s in MODE_SURFACES}
     top = max([max(d) for d in delays.values() if d] or [1.0])
     bins = np.arange(0.0, top + 0.05, 0.02) if top <= 3 else np.linspace(0.0, top, 60)
     for surf, d in delays.items():
@@ -158,12 +158,12 @@ def _parameters(summary: dict, records: list[dict], runs: list[dict], path: Path
     values = {rec["run"]: rec.get("values") for rec in records}  # as drawn, not as scored
     points = []
     for r in runs:
-        f0 = (r.get("faults") or [{}])[0]
+        f0 = next(iter(fault_scores(r)), None) if r.get("faults") else None
         varied = values.get(r["run"]) or {}
         points.append({**{k: varied.get(k, r.get(k)) for k in keys},
                        "false_alarm_count": r.get("false_alarm_count"),
-                       "f0 detection_delay_s": f0.get("detection_delay_s"),
-                       "f0 estimate_rms_deg": f0.get("estimate_rms_deg")})
+                       "f0 detection_delay_s": f0.detection_delay_s if f0 else None,
+                       "f0 estimate_rms_deg": f0.estimate_rms_deg if f0 else None})
     scores = [Score("false_alarm_count", style.words("false_alarm_count"), integer=True)]
     scores += [Score(s, f"first fault's {style.words(s.split()[1])}")
                for s in ("f0 detection_delay_s", "f0 estimate_rms_deg")

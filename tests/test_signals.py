@@ -52,6 +52,35 @@ def temporaries(folder):
     return [p for p in folder.rglob("*") if p.name.endswith(".tmp") or ".stage-" in p.name]
 
 
+def test_the_command_line_loads_nothing_outside_its_guard():
+    """What the console script imports before main() runs is the standard library and the
+    error type: everything else loads inside main's guard, so a Ctrl-C in the first
+    half-second (pydantic, numpy) is an interrupt before the command started, not a
+    traceback (it was one, at 0.4 s on a loaded machine)."""
+    code = ("import sys, fdd_harness.cli; print(' '.join(sorted(m for m in sys.modules if "
+            "m.split('.')[0] in ('pydantic', 'numpy', 'yaml', 'scipy', 'numba', 'jsbsim') "
+            "or m.startswith('fdd_harness.') and m not in ('fdd_harness.cli', "
+            "'fdd_harness.errors'))))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout
+    assert out.strip() == ""
+
+
+def test_ctrl_c_while_the_parser_loads_is_an_interrupt_before_start(monkeypatch, capsys):
+    from fdd_harness import cli
+
+    def interrupted():
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli, "build_parser", interrupted)
+    previous = signal.getsignal(signal.SIGINT)
+    try:
+        assert cli.main(["run", "x.yaml"]) == 130
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    assert capsys.readouterr().err.strip() == "fdd-harness: interrupted before it started"
+
+
 @pytest.mark.parametrize("delay_s", [0.4, 1.2, 2.0, 2.8, 3.6, 4.5])
 def test_ctrl_c_anywhere_in_a_long_run(tmp_path, delay_s):
     scn = tmp_path / "long.yaml"

@@ -20,9 +20,7 @@ import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from fdd_harness.aircraft import DEFAULT_AIRCRAFT
-from fdd_harness.config import MAX_SEED
-from fdd_harness.errors import InputError
+from fdd_harness.errors import InputError  # the standard library only: see build_parser
 
 ISSUES_URL = "the fdd-harness issue tracker (README: Reporting a bug)"
 EXIT_OK, EXIT_FAILED_RUN, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
@@ -256,8 +254,10 @@ def _run_lines(s: dict) -> list[str]:
     how = f"preset {s['preset']}" if s.get("preset") else f"method {primary.get('method')}"
     out.append(f"{s['scenario']} ({how}, seed {s['seed']}): {s['status']}"
                + (f" ({s['reason']})" if "reason" in s else ""))
-    for f in s.get("faults", []):
-        out.append(f"  {f['surface']} {f['kind']} [{f['start_s']:g}, {f['end_s']:g}] s: "
+    from fdd_harness.scoring import FaultScore  # the scores as written, read back
+
+    for f in map(FaultScore.from_dict, s.get("faults", [])):
+        out.append(f"  {f.surface} {f.kind} [{f.start_s:g}, {f.end_s:g}] s: "
                    f"{_fault_verdict(f)}")
     if "false_alarm_count" in s:
         agree = "n/a" if s["agreement"] is None else f"{100 * s['agreement']:.1f} %"
@@ -286,55 +286,57 @@ def _run_lines(s: dict) -> list[str]:
 def _detector_line(name: str, d: dict) -> str:
     """One detector of a run in a line: per fault its first declaration and delay, false
     alarms, cost."""
+    from fdd_harness.scoring import FaultScore, OverlapScore  # the scores as written
+
     if d.get("status") != "ok":
         return f"{name} ({d['method']}): failed ({d.get('reason', '')})"
     parts = []
-    for f in d.get("faults", []):
-        if not f.get("reached"):
+    for f in map(FaultScore.from_dict, d.get("faults", [])):
+        if not f.reached:
             continue
-        first = f.get("first_declaration")
+        first = f.first_declaration
         got = "missed"
-        if first and f.get("delay_s") is not None:
-            got = f"{first['mode']} +{f['delay_s']:.2f} s" + (
-                " (misisolated)" if f.get("misisolated") else
-                " (overisolated)" if f.get("overisolated") else "")
-        parts.append(f"{f['surface']}: {got}")
-    for o in d.get("overlaps", []):
-        if o.get("reached"):
-            parts.append("both: " + (f"+{o['delay_s']:.2f} s" if o["isolated"] else "missed"))
+        if first and f.delay_s is not None:
+            got = f"{first['mode']} +{f.delay_s:.2f} s" + (
+                " (misisolated)" if f.misisolated else
+                " (overisolated)" if f.overisolated else "")
+        parts.append(f"{f.surface}: {got}")
+    for o in map(OverlapScore.from_dict, d.get("overlaps", [])):
+        if o.reached:
+            parts.append("both: " + (f"+{o.delay_s:.2f} s" if o.isolated else "missed"))
     sps = d.get("us_per_step")
     cost = f", {sps:.1f} us/step" if sps is not None else ""
     return (f"{name} ({d['method']}): {'; '.join(parts) or 'no fault'}; false alarms "
             f"{d['false_alarm_count']}{cost}")
 
 
-def _fault_verdict(f: dict) -> str:
-    """One line of a scored fault (the scoring contract's fields)."""
-    if not f["reached"]:
+def _fault_verdict(f) -> str:
+    """One line of a scored fault (a :class:`fdd_harness.scoring.FaultScore`)."""
+    if not f.reached:
         return "not reached (the run ended before its onset)"
-    first = f.get("first_declaration")
-    standing = f.get("declared_at_onset", "none")
+    first = f.first_declaration
+    standing = f.declared_at_onset or "none"
     tail = f" ({standing} already declared at onset)" if standing != "none" else ""
-    if not f["detectable"]:
+    if not f.detectable:
         got = f"; {first['mode']} declared at {first['start_s']:.2f} s" if first else ""
         return f"no bank mode for this surface (not detectable){got}{tail}"
-    if f["detected"] and not f["misisolated"]:
-        out = f"detected, isolated as {f['isolated_as']} after {f['delay_s']:.2f} s"
-    elif f["detected"]:
-        out = (f"first declared as {f['isolated_as']} after {f['delay_s']:.2f} s "
-               f"(misisolated), detected after {f['detection_delay_s']:.2f} s")
+    if f.detected and not f.misisolated:
+        out = f"detected, isolated as {f.isolated_as} after {f.delay_s:.2f} s"
+    elif f.detected:
+        out = (f"first declared as {f.isolated_as} after {f.delay_s:.2f} s "
+               f"(misisolated), detected after {f.detection_delay_s:.2f} s")
     elif first:
-        out = f"misisolated: declared {first['mode']} after {f['delay_s']:.2f} s, never " \
-              f"{f['surface']}"
+        out = f"misisolated: declared {first['mode']} after {f.delay_s:.2f} s, never " \
+              f"{f.surface}"
     else:
         out = "not detected"
-    if f.get("estimate_rms_deg") is not None:
-        out += f", estimate RMS {f['estimate_rms_deg']:.3f} deg"
-    clear = f.get("time_to_clear_s")
-    if f["detected"] and f.get("ended_in_run", True):
+    if f.estimate_rms_deg is not None:
+        out += f", estimate RMS {f.estimate_rms_deg:.3f} deg"
+    clear = f.time_to_clear_s
+    if f.detected and f.ended_in_run is not False:
         out += ", cleared " + (f"{clear:.2f} s after the end" if clear is not None
                                else "never (still declared at the end)")
-    elif f["detected"]:
+    elif f.detected:
         out += " (the run ended during the fault)"
     return out + tail
 
@@ -867,6 +869,12 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    # the package's settings (pydantic) load here, inside main's guard, not when this module
+    # is imported: a Ctrl-C during those first half-second imports is an interrupt before
+    # the command started (exit 130, one line), not a traceback
+    from fdd_harness.aircraft import DEFAULT_AIRCRAFT
+    from fdd_harness.config import MAX_SEED
+
     parser = _Parser(
         prog="fdd-harness",
         description="Actuator fault detection and diagnosis (Yang et al., IFAC 2014) tested "

@@ -15,8 +15,8 @@ from filterpy.kalman import MerweScaledSigmaPoints, UnscentedKalmanFilter
 
 from fdd_harness.detectors import settings_for
 from fdd_harness.detectors.mmae import bank_matrices, initial_states, run_bank
-from fdd_harness.detectors.reference import hypothesis_step
 from fdd_harness.estimation.model import N_STATES as M
+from fdd_harness.estimation.model import hypothesis_step
 from fdd_harness.estimation.onboard import default_params
 from fdd_harness.flight.faults import make_fault
 from fdd_harness.flight.fly import FlightPlan, fly

@@ -8,12 +8,12 @@ import pytest
 
 from fdd_harness.detectors import settings_for
 from fdd_harness.detectors.mmae import run_bank
-from fdd_harness.detectors.reference import run_reference
 from fdd_harness.estimation.model import f
 from fdd_harness.estimation.onboard import default_params
 from fdd_harness.flight.fly import FlightPlan, fly
 from fdd_harness.flight.plant import TX
 from helpers import fault
+from reference_bank import run_reference
 
 PARAMS = default_params()
 DT = 0.01
@@ -89,10 +89,10 @@ def test_compiled_bank_equals_the_reference_path_in_turbulence_with_the_gate(pla
     """The robust preset's per-axis rate noise and the declaration gate widening with the
     turbulence, in moderate turbulence: the compiled and the numpy path agree; the gate is
     shut on some samples the ratio test accepts (so it is exercised)."""
-    from fdd_harness.detectors.reference import gate_open
     from fdd_harness.estimation import classifier as clf
     from fdd_harness.estimation.inputs import model_inputs
     from fdd_harness.flight.air import SEVERITY, Air, Turbulence
+    from reference_bank import gate_open
 
     moderate = Air(turbulence=Turbulence("moderate", SEVERITY["moderate"][0]))
     rec = fly(plant, replace(FLOAT_8S, air=moderate), np.random.SeedSequence(2))

@@ -15,9 +15,9 @@ from fdd_harness.detectors import chi2 as chi2_mod
 from fdd_harness.detectors.base import run_detector as run_with
 from fdd_harness.detectors.imm import mix, run_imm, transition_matrix
 from fdd_harness.detectors.mmae import bank_matrices, initial_states, run_bank
-from fdd_harness.detectors.reference import hypothesis_step
 from fdd_harness.estimation import kernels
 from fdd_harness.estimation.inputs import model_inputs
+from fdd_harness.estimation.model import hypothesis_step
 from fdd_harness.estimation.onboard import OnboardModel
 from fdd_harness.experiments.scenario import validate_mapping
 from test_bank import PARAMS, bank, own_model_flight
@@ -301,8 +301,8 @@ def test_imm_without_switching_is_the_mmae_bank():
 def test_imm_kernel_equals_a_numpy_imm_with_full_space_mixing():
     """The compiled IMM at a real switch probability, four unequal filters, against the
     mixing docs/detectors.md states written out in numpy over ukf.py's filter steps."""
+    import reference_ukf as ukf
     from fdd_harness.estimation import classifier as clf
-    from fdd_harness.estimation import ukf
 
     meas, cmd = own_model_flight(120, aileron_offset_rad=math.radians(3.0), start=40)
     cfg = robust("imm", modes=list(FOUR), switch_probability=1e-3)
@@ -620,7 +620,7 @@ def test_methods_without_the_gate_do_not_carry_it_nor_need_its_air_data(method):
 def test_numpy_gate_equals_the_kernel_gate_on_random_states():
     """:func:`mmae.gate_open` (the reference path's gate) against
     :func:`kernels.offset_gate`, four modes, random states, intensities and settings."""
-    from fdd_harness.detectors.reference import gate_open
+    from reference_bank import gate_open
 
     rng = np.random.default_rng(7)
     kinds = [0, 1, 2, 3]

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from filterpy.kalman import MerweScaledSigmaPoints, UnscentedKalmanFilter
 
-from fdd_harness.estimation import ukf
+import reference_ukf as ukf
 from fdd_harness.estimation.model import f
 from fdd_harness.estimation.onboard import default_params
 

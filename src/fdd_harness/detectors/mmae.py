@@ -8,7 +8,7 @@ command with ``cross_feed: command``), elevator (the same the other way), and op
 both surfaces (10 states). The bank sees only what an onboard computer has: measured
 states, air data and commands. The EKF variant linearises the same model by central
 differences (:func:`fdd_harness.estimation.kernels.jacobian`). The plain numpy statement of
-the same bank is :func:`fdd_harness.detectors.reference.run_reference` (tests hold the two
+the same bank is :func:`reference_bank.run_reference` (in tests/) (tests hold the two
 equal).
 """
 

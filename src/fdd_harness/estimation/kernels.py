@@ -5,8 +5,8 @@ carries as states), and the classifier chain (Bayes step with the floor, moving 
 decision, confirmation) one sample at a time.
 
 Same algorithm, step for step, as the plain numpy reference in
-:mod:`fdd_harness.estimation.ukf`, :mod:`fdd_harness.estimation.classifier` and
-:func:`fdd_harness.detectors.reference.run_reference`; the tests hold the two equal.
+:mod:`fdd_harness.estimation.classifier` and the tests' numpy bank
+(``tests/reference_ukf.py``, ``tests/reference_bank.py``); the tests hold the two equal.
 Fixed-size loops, no allocation inside the time loop.
 
 Hypothesis kinds (a filter's augmented states after the 8 measured ones): 0 none (the

@@ -198,6 +198,23 @@ def f(x: np.ndarray, u: np.ndarray, params: np.ndarray, dt_s: float) -> np.ndarr
     return out
 
 
+def hypothesis_step(s: np.ndarray, kind: int, cmd: np.ndarray, other_a: float,
+                    other_e: float, params: np.ndarray, dt_s: float) -> np.ndarray:
+    """One model step of a hypothesis ``kind`` filter's state ``s`` (8, 9 or 10 long; kind 0
+    no fault, 1 aileron, 2 elevator, 3 both): the surfaces it carries are its states (random
+    walks, carried unchanged); the others are the commands (kind 0) or ``other_a`` /
+    ``other_e``. ``cmd``: ``[da, de, dr, throttle]``, optionally the body wind after them. The
+    numpy statement the filterpy bank (``benchmarks/bank.py``) and the tests' reference bank
+    step with."""
+    m = N_STATES
+    da = cmd[0] if kind == 0 else (s[m] if kind in (1, 3) else other_a)
+    de = cmd[1] if kind == 0 else (s[m] if kind == 2 else (s[m + 1] if kind == 3 else other_e))
+    out = np.empty(m)
+    wind = (cmd[4], cmd[5], cmd[6]) if len(cmd) > 4 else (0.0, 0.0, 0.0)
+    step_into(s, da, de, cmd[2], cmd[3], params, dt_s, np.empty(m), out, *wind)
+    return np.r_[out, s[m:]]
+
+
 def wind_from_air_data(meas_vel_body_mps: np.ndarray, airspeed_mps: np.ndarray,
                        alpha_rad: np.ndarray, beta_rad: np.ndarray) -> np.ndarray:
     """The wind in body axes an onboard computer infers: the measured velocity over the

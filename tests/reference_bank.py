@@ -1,7 +1,7 @@
-"""The MMAE bank in plain numpy (:mod:`fdd_harness.estimation.ukf` and
+"""The MMAE bank in plain numpy (:mod:`reference_ukf` and
 :mod:`fdd_harness.estimation.classifier`): the readable statement of what
-:mod:`fdd_harness.detectors.mmae` compiles, slow, for the tests that hold the two equal.
-Internal: not part of the public API."""
+:mod:`fdd_harness.detectors.mmae` compiles, slow, for the tests that hold the two equal. It
+lives with the tests: no user calls it."""
 
 from __future__ import annotations
 
@@ -9,28 +9,15 @@ import math
 
 import numpy as np
 
+import reference_ukf as ukf
 from fdd_harness.detectors.mmae import BankResult, bank_matrices, initial_states
 from fdd_harness.detectors.settings import BankSettings
 from fdd_harness.estimation import classifier as clf
-from fdd_harness.estimation import ukf
 from fdd_harness.estimation.inputs import I_AILERON, I_ELEVATOR, I_TURBULENCE, model_inputs
 from fdd_harness.estimation.kernels import NMAX
-from fdd_harness.estimation.model import N_STATES, step_into
+from fdd_harness.estimation.model import N_STATES, hypothesis_step
 
 M = N_STATES
-
-
-def hypothesis_step(s: np.ndarray, kind: int, cmd: np.ndarray, other_a: float,
-                    other_e: float, params: np.ndarray, dt_s: float) -> np.ndarray:
-    """One model step of a hypothesis ``kind`` filter's state ``s`` (8, 9 or 10 long): the
-    surfaces it carries are its states (random walks, carried unchanged); the others are
-    the commands (kind 0) or ``other_a`` / ``other_e``."""
-    da = cmd[0] if kind == 0 else (s[M] if kind in (1, 3) else other_a)
-    de = cmd[1] if kind == 0 else (s[M] if kind == 2 else (s[M + 1] if kind == 3 else other_e))
-    out = np.empty(M)
-    wind = (cmd[4], cmd[5], cmd[6]) if len(cmd) > 4 else (0.0, 0.0, 0.0)
-    step_into(s, da, de, cmd[2], cmd[3], params, dt_s, np.empty(M), out, *wind)
-    return np.r_[out, s[M:]]
 
 
 def gate_open(states: np.ndarray, kinds: list[int], inputs: np.ndarray,

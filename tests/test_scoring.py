@@ -401,3 +401,8 @@ def test_typed_scores_read_back_what_they_write():
     # a run's record holds more than its scores: the rest is left to its reader
     assert RunScore.from_dict({**written, "status": "ok", "seed": 3}) == sc
     assert FaultScore.from_dict(reached).delay_s == 0.5 and FaultScore.from_dict(reached).scored
+    # a record cut or edited by hand: the fields it lacks are named
+    with pytest.raises(ValueError, match="a FaultScore without surface, kind"):
+        FaultScore.from_dict({k: v for k, v in reached.items() if k not in ("surface", "kind")})
+    with pytest.raises(ValueError, match="expected a mapping"):
+        RunScore.from_dict({**written, "faults": [3]})

@@ -41,7 +41,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, fields
+from dataclasses import MISSING, dataclass, fields
 from typing import Any
 
 import numpy as np
@@ -236,6 +236,14 @@ def _in_order(obj: Any, names: Sequence[str]) -> dict[str, Any]:
 
 
 def _known(cls: type, d: Mapping[str, Any]) -> dict[str, Any]:
+    """The fields of ``cls`` that ``d`` holds; a ValueError naming those it must hold and
+    does not (a record cut or edited by hand)."""
+    if not isinstance(d, Mapping):
+        raise ValueError(f"a {cls.__name__}: expected a mapping of its fields, got "
+                         f"{type(d).__name__}")
+    missing = [f.name for f in fields(cls) if f.default is MISSING and f.name not in d]
+    if missing:
+        raise ValueError(f"a {cls.__name__} without {', '.join(missing)}")
     return {f.name: d[f.name] for f in fields(cls) if f.name in d}
 
 

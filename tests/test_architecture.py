@@ -105,3 +105,42 @@ def test_the_check_catches_an_upward_import_however_it_is_written(tmp_path):
     ok = tmp_path / "ok.py"  # and a downward import is not
     ok.write_text("from fdd_harness.scoring import score_run\nfrom . import style\n")
     assert violations([(ok, Path("output") / "ok.py")], table) == []
+
+
+#: What may load inside a function (outside the command line and the façade, which load each
+#: command's modules when it runs): the heavy optional dependencies, the figure modules that
+#: import matplotlib, the compiled CSV writer, and the replay's scenario reading (a replay
+#: must not load the scenario module, and with it JSBSim, at import).
+LATE = ("scipy.stats", "optuna", "distributed", "matplotlib", "tqdm", "importlib.metadata",
+        "fdd_harness.output.csv_writer", "fdd_harness.output.alfa_report",
+        "fdd_harness.output.bench_report", "fdd_harness.output.search_report",
+        "fdd_harness.output.sweep_report", "fdd_harness.output.twin_report")
+LATE_IN = {"experiments/replay.py": ("fdd_harness.config", "fdd_harness.experiments.plan",
+                                     "fdd_harness.experiments.scenario")}
+
+
+def late_imports(path: Path) -> list[tuple[int, str]]:
+    """(line, module) of every import inside a function of the file; ``from fdd_harness
+    import alfa_report`` style imports name the module they take."""
+    out = []
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            for n in ast.walk(node):
+                if isinstance(n, ast.Import):
+                    out += [(n.lineno, a.name) for a in n.names]
+                elif isinstance(n, ast.ImportFrom):
+                    out += [(n.lineno, f"{n.module}.{a.name}" if n.module == "fdd_harness.output"
+                             else n.module) for a in n.names]
+    return out
+
+
+def test_imports_inside_functions_are_only_the_heavy_ones():
+    wrong = []
+    for f in sorted(SRC.rglob("*.py")):
+        rel = f.relative_to(SRC).as_posix()
+        if rel in ("cli.py", "api.py"):
+            continue
+        allowed = LATE + LATE_IN.get(rel, ())
+        wrong += [f"{rel}:{line} imports {mod} inside a function" for line, mod in late_imports(f)
+                  if not any(mod == a or mod.startswith(a + ".") for a in allowed)]
+    assert not wrong, wrong

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import functools
 import math
+import re
 from pathlib import Path
 from typing import Annotated, Literal
 
@@ -371,8 +372,6 @@ class Aircraft:
 
     def problems(self) -> list[str]:
         """Files the spec names that are missing (empty when complete)."""
-        import re
-
         out = []
         xml = self.jsbsim_file
         if not xml.is_file():

@@ -684,16 +684,19 @@ STABLE_RATE_DPS = 5.0
 STABLE_HOLD_S = 2.0
 
 
-def flight_outcome(t_s: np.ndarray, truth: np.ndarray, faults: Sequence[Any], status: str,
-                   reconfiguration: Mapping[str, Any] | None, start_altitude_m: float
-                   ) -> dict[str, Any]:
-    """What a fault cost the aircraft (from the true states, after the first fault onset):
+#: The true series :func:`flight_outcome` reads, by their names in the plant's truth vector.
+OUTCOME_TRUTH = ("altitude_m", "phi_rad", "theta_rad", "p_rad_s", "q_rad_s")
+
+
+def flight_outcome(t_s: np.ndarray, truth: Mapping[str, np.ndarray], faults: Sequence[Any],
+                   status: str, reconfiguration: Mapping[str, Any] | None,
+                   start_altitude_m: float) -> dict[str, Any]:
+    """What a fault cost the aircraft (from the true states ``truth``, the series of
+    :data:`OUTCOME_TRUTH` by name, after the first fault onset):
     ``lost`` (the plant left its envelope: the run's status says where), the altitude lost
     from the start, peak bank and pitch, and with a reconfiguration the time from it to a
     stable attitude (bank within 10 deg, roll and pitch rates within 5 deg/s, for 2 s;
     None: never)."""
-    from fdd_harness.flight.plant import TX
-
     onsets = [float(f.start_s) for f in faults]
     t0 = min(onsets) if onsets else None
     out: dict[str, Any] = {"lost": status != "ok", "status": status,
@@ -706,18 +709,18 @@ def flight_outcome(t_s: np.ndarray, truth: np.ndarray, faults: Sequence[Any], st
     if t0 is None or t[-1] < t0:
         return out
     after = t >= _edge(t0)
-    phi = np.degrees(truth[after, TX["phi_rad"]])
-    theta = np.degrees(truth[after, TX["theta_rad"]])
-    h = truth[after, TX["altitude_m"]]
+    phi = np.degrees(np.asarray(truth["phi_rad"])[after])
+    theta = np.degrees(np.asarray(truth["theta_rad"])[after])
+    h = np.asarray(truth["altitude_m"])[after]
     out["altitude_lost_m"] = _r(max(0.0, float(start_altitude_m - h.min())))
     out["peak_bank_deg"] = _r(float(np.abs(phi).max()))
     out["peak_pitch_deg"] = _r(float(np.abs(theta).max()))
     eng = out["reconfigured_at_s"]
     if eng is not None:
         k0 = int(np.searchsorted(t, _edge(eng)))
-        calm = ((np.abs(np.degrees(truth[:, TX["phi_rad"]])) <= STABLE_BANK_DEG)
-                & (np.abs(np.degrees(truth[:, TX["p_rad_s"]])) <= STABLE_RATE_DPS)
-                & (np.abs(np.degrees(truth[:, TX["q_rad_s"]])) <= STABLE_RATE_DPS))
+        calm = ((np.abs(np.degrees(np.asarray(truth["phi_rad"]))) <= STABLE_BANK_DEG)
+                & (np.abs(np.degrees(np.asarray(truth["p_rad_s"]))) <= STABLE_RATE_DPS)
+                & (np.abs(np.degrees(np.asarray(truth["q_rad_s"]))) <= STABLE_RATE_DPS))
         dt = float(t[1] - t[0]) if len(t) > 1 else 0.0
         hold = max(1, int(round(STABLE_HOLD_S / dt))) if dt > 0 else 1
         run = 0

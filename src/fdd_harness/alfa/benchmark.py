@@ -528,7 +528,7 @@ def write_outputs(out: Path, summary: Mapping[str, Any], fl: Sequence[Flight], r
         text(out / "declarations" / f"{f.name}.csv", declarations_csv(f, runs))
     write_flights_json(out, [f.imported for f in fl], calibration_path)
     if plots:
-        from fdd_harness.output import alfa_report
+        from fdd_harness.output import alfa_report  # matplotlib: only to draw
 
         primary = summary["primary_detector"]
         saw = {s["flight"]: bool(s["model"].get("saw_this_flight"))

@@ -38,14 +38,13 @@ import pandas as pd
 
 from fdd_harness.alfa.calibration import Calibration, default_calibration, load_calibration
 from fdd_harness.alfa.errors import AlfaError, row_text
+from fdd_harness.output.record import atomic_write
 from fdd_harness.vocabulary import MODE_SURFACES, SURFACE_MODE
 
 
 def atomic_write_text(path: str | Path, text: str) -> None:
     """Write ``text`` to ``path`` whole or not at all (:func:`fdd_harness.output.record.
     atomic_write`)."""
-    from fdd_harness.output.record import atomic_write
-
     atomic_write(path, lambda p: p.write_text(text, encoding="utf-8", newline="\n"))
 
 DT_S = 0.1  # the IMU clock's nominal step

@@ -29,10 +29,22 @@ from typing import Any
 
 import numpy as np
 import yaml
+from pydantic import ValidationError
 
+from fdd_harness import __version__, rows, versions
+from fdd_harness.alfa.benchmark import benchmark
 from fdd_harness.alfa.importer import flight_folders
-from fdd_harness.config import ConfigError, read_yaml
+from fdd_harness.config import ConfigError, format_errors, read_yaml
+from fdd_harness.detectors import registry
+from fdd_harness.detectors.base import needs
+from fdd_harness.experiments.batch import MAX_WORKERS
+from fdd_harness.experiments.plan import detector_plans
+from fdd_harness.experiments.scenario import resolve_files, set_path, validate_mapping
+from fdd_harness.experiments.sweep import run_sweep
+from fdd_harness.output.record import MARKER, atomic_write, read_marker, write_json, write_marker
 from fdd_harness.paths import scenarios_dir
+from fdd_harness.rows import scored_runs
+from fdd_harness.scoring import Interval, score_sweep
 
 #: The suites' version: a suite's definition changes only with a new version.
 BENCH_SUITE_VERSION = "1"
@@ -137,8 +149,6 @@ ALFA_SUITE = "alfa_loo"
 def _check_out(out: Path, resume: bool, suite: str) -> None:
     """A bench folder: new, empty, or a bench's of the same suite set (then with
     ``resume``)."""
-    from fdd_harness.output.record import MARKER, read_marker
-
     if str(out).strip() == "":
         raise ConfigError(["--out: '': expected a folder name"])
     if out.exists() and not out.is_dir():
@@ -194,8 +204,6 @@ def load_settings_files(items: Sequence[str]) -> dict[str, dict[str, Any]]:
 
 def _detectors(names: Sequence[str] | None, settings: Mapping[str, dict]) -> list[str]:
     """The detectors to bench (every registered one by default), each checked now."""
-    from fdd_harness.detectors import registry
-
     known = registry.names()
     chosen = list(names) if names else known
     errors = [f"--detector: {n!r}: unknown; expected one of {known}" for n in chosen
@@ -210,11 +218,6 @@ def _detectors(names: Sequence[str] | None, settings: Mapping[str, dict]) -> lis
 def _settings_for(name: str, suite: Suite, given: Mapping[str, dict]) -> dict[str, Any]:
     """A detector's ``fdd`` section for a suite: the suite's fields it has, then the
     settings file's (validated now: a bad file is bad input, exit 2)."""
-    from pydantic import ValidationError
-
-    from fdd_harness.config import format_errors
-    from fdd_harness.detectors import registry
-
     det = registry.get(name)
     fields = det.settings.model_fields
     out: dict[str, Any] = {}
@@ -243,8 +246,6 @@ def _settings_for(name: str, suite: Suite, given: Mapping[str, dict]) -> dict[st
 def _part_spec(part: Part) -> tuple[dict[str, Any], dict[str, Any], Path]:
     """A part's sweep mapping (without its base) and its base scenario (file paths made
     absolute), from the shipped files."""
-    from fdd_harness.experiments.scenario import resolve_files
-
     if part.sweep is not None:
         sweep_path = scenarios_dir() / part.sweep
         spec = read_yaml(sweep_path)
@@ -260,7 +261,6 @@ def _part_spec(part: Part) -> tuple[dict[str, Any], dict[str, Any], Path]:
         spec["seed"] = part.seed
     spec["vary"] = {**(spec.get("vary") or {}), **copy.deepcopy(dict(part.vary))}
     base = resolve_files(read_yaml(base_path), base_path.parent)
-    from fdd_harness.experiments.scenario import set_path
 
     for k, v in part.set.items():
         set_path(base, k, copy.deepcopy(v))
@@ -272,8 +272,6 @@ def _part_spec(part: Part) -> tuple[dict[str, Any], dict[str, Any], Path]:
 def check_part(base: dict[str, Any], where: str) -> None:
     """The part's base scenario flies as it is (a suite whose base does not is a bug in
     the suite, never a detector's refusal)."""
-    from fdd_harness.experiments.scenario import validate_mapping
-
     try:
         validate_mapping({**copy.deepcopy(base), "compare": []}, where,
                          allow_zero_noise=True)
@@ -289,10 +287,6 @@ def applicability(base: dict[str, Any], fdd: dict[str, Any], where: str
     the scenario refuses it (its onboard model's structure, aircraft or step), when it
     needs log channels a simulated flight does not carry, or when it offers no mode but
     ``none``."""
-    from fdd_harness.detectors.base import needs
-    from fdd_harness.experiments.plan import detector_plans
-    from fdd_harness.experiments.scenario import validate_mapping
-
     data = {**copy.deepcopy(base), "fdd": fdd, "compare": []}
     try:
         scn = validate_mapping(data, where, allow_zero_noise=True)
@@ -328,8 +322,6 @@ def _write_part(out: Path, suite: Suite, part: Part, dets: list[tuple[str, dict]
     for path, data in ((base_file, base), (sweep_file, spec)):
         text = yaml.safe_dump(data, sort_keys=False)
         if not path.is_file() or path.read_text() != text:
-            from fdd_harness.output.record import atomic_write
-
             atomic_write(path, lambda p, t=text: p.write_text(t))
     return sweep_file
 
@@ -385,9 +377,6 @@ def entry_from_scores(scores: Mapping[str, Any], us_per_step: float | None) -> d
 def score_detector(parts: Sequence[tuple[list[dict], str]], name: str) -> dict[str, Any]:
     """One detector over a suite's parts (each: its run records and its primary's name),
     scored by the referee as one set of runs."""
-    from fdd_harness.rows import scored_runs
-    from fdd_harness.scoring import score_sweep
-
     runs: list[dict] = []
     for records, primary in parts:
         runs += scored_runs(records, None if primary == name else name)
@@ -472,11 +461,7 @@ def run_bench(out: str | Path, *, suite: str = "quick", suites: Sequence[Suite] 
     :func:`load_settings_files`' output. Bad input is a :class:`ConfigError` before any
     flight; an interrupt a :class:`~fdd_harness.experiments.sweep.SweepInterrupted`
     (finish with ``resume``)."""
-    from fdd_harness import __version__, rows, versions
-    from fdd_harness.experiments.batch import MAX_WORKERS
-    from fdd_harness.experiments.sweep import run_sweep
-    from fdd_harness.output.bench_report import write_report
-    from fdd_harness.output.record import write_json, write_marker
+    from fdd_harness.output.bench_report import write_report  # matplotlib: only to draw
 
     say = message or (lambda m: None)
     if suites is None:
@@ -545,7 +530,6 @@ def run_bench(out: str | Path, *, suite: str = "quick", suites: Sequence[Suite] 
     if alfa_dir is not None:
         results, suite_info = _bench_alfa(out, Path(alfa_dir), names, results, suite_info,
                                           say)
-    from fdd_harness.detectors import registry
 
     card = {
         "format": SCORECARD_FORMAT, "suite": suite,
@@ -567,8 +551,6 @@ def run_bench(out: str | Path, *, suite: str = "quick", suites: Sequence[Suite] 
 
 def _bench_alfa(out: Path, alfa_dir: Path, names: list[str], results: dict,
                 suite_info: dict, say) -> tuple[dict, dict]:
-    from fdd_harness.alfa.benchmark import benchmark
-
     folder = out / "runs" / ALFA_SUITE
     summary_file = folder / "summary.json"
     if summary_file.is_file():
@@ -609,8 +591,6 @@ def load_scorecard(folder: str | Path) -> dict[str, Any]:
 
 
 def _overlap(a: Mapping | None, b: Mapping | None) -> bool | None:
-    from fdd_harness.scoring import Interval
-
     ia, ib = Interval.from_dict(a), Interval.from_dict(b)
     if ia is None or ib is None:
         return None

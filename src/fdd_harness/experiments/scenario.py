@@ -10,6 +10,7 @@ made from it in one step by :func:`fdd_harness.experiments.plan.plan_run`.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 from pathlib import Path
@@ -617,8 +618,6 @@ def resolve_files(data: dict, base_dir: str | Path) -> dict:
     """The scenario data with every relative file name in it (``fdd.onboard_model``, each
     ``compare.N.fdd.onboard_model``) made absolute against ``base_dir`` (a sweep's runs are
     validated away from their base file)."""
-    import copy
-
     out = copy.deepcopy(resolve_aircraft(data, base_dir))
     sections = [out.get("fdd")] + [c.get("fdd") for c in out.get("compare") or []
                                    if isinstance(c, dict)]

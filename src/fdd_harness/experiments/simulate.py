@@ -19,7 +19,7 @@ from fdd_harness.experiments.plan import RunPlan, ScoringPlan, plan_run
 from fdd_harness.experiments.scenario import Scenario
 from fdd_harness.flight.fly import FlightRecord, fly
 from fdd_harness.flight.plant import TX, Plant, PlantError
-from fdd_harness.scoring import RunScore, flight_outcome, score_run, true_modes
+from fdd_harness.scoring import OUTCOME_TRUTH, RunScore, flight_outcome, score_run, true_modes
 from fdd_harness.signals import MEAS_NAMES, MX
 from fdd_harness.vocabulary import surfaces_of_modes
 
@@ -111,7 +111,8 @@ def run_plan(plan: RunPlan, *, plant: Plant | None = None,
         d.name: (detector_entry(results[d.name], d, rec.t_s, scores[d.name])
                  if d.name in results else failed_entry(d, problems[d.name]))
         for d in plan.detectors}
-    summary["flight"] = flight_outcome(rec.t_s, rec.truth, plan.scoring.faults, rec.status,
+    summary["flight"] = flight_outcome(rec.t_s, {n: rec.truth[:, TX[n]] for n in OUTCOME_TRUTH},
+                                       plan.scoring.faults, rec.status,
                                        rec.reconfiguration, plan.scoring.start_altitude_m)
     wall = time.perf_counter() - t_wall
     flown = float(rec.t_s[-1])

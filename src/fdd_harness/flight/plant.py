@@ -29,6 +29,8 @@ from fdd_harness.config import ConfigError
 os.environ.setdefault("JSBSIM_DEBUG", "0")  # silences the constructor banner too
 import jsbsim  # noqa: E402
 
+from fdd_harness.flight.air import GUST_FRAME_NED, TURB_TYPE_MILSPEC
+
 FT_M = 0.3048
 
 #: Every JSBSim property this module touches: our name -> JSBSim name.
@@ -421,8 +423,6 @@ class Plant:
     def start_turbulence(self, turbulence, seed: int) -> None:
         """Switch on JSBSim's MIL-F-8785C turbulence (:class:`fdd_harness.flight.air.Turbulence`),
         its random numbers seeded with ``seed`` (same seed, same turbulence)."""
-        from fdd_harness.flight.air import TURB_TYPE_MILSPEC
-
         self._set("random_seed", int(seed))
         self._set("turb_severity", turbulence.exceedance_index)
         self._set("turb_w20_fps", turbulence.wind_at_6m_mps / FT_M)
@@ -430,8 +430,6 @@ class Plant:
 
     def start_gust(self, gust) -> None:
         """Start a one-minus-cosine gust (:class:`fdd_harness.flight.air.Gust`) now."""
-        from fdd_harness.flight.air import GUST_FRAME_NED
-
         self._set("gust_rise_s", gust.rise_s)
         self._set("gust_hold_s", gust.hold_s)
         self._set("gust_fall_s", gust.fall_s)

@@ -9,6 +9,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from fdd_harness.output.record import atomic_write
 
 #: The table's and the figure's columns: figure key, heading, kind (share, s, per h).
@@ -98,11 +100,10 @@ def scorecard_plot(card: Mapping[str, Any], path: Path) -> None:
     """Every detector against every suite: a panel per figure, a bar per detector in each
     suite's group, its interval as an error bar and its n above it; a detector not
     applicable to a suite is marked n/a. One legend."""
-    import matplotlib
+    import matplotlib  # only to draw: the scorecard's text is written without it
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    import numpy as np
 
     dets = list(card["results"])
     suites = list(dict.fromkeys(s for d in dets for s in card["results"][d]))

@@ -92,7 +92,7 @@ def write_columns(path: str | Path, columns, exact=frozenset()) -> None:
     """Named columns (a mapping of equal-length arrays) as CSV with the compiled writer
     (:mod:`fdd_harness.output.csv_writer`: 9 significant digits, NaN as an empty field; the
     columns named in ``exact`` to the last bit)."""
-    from fdd_harness.output.csv_writer import write_table
+    from fdd_harness.output.csv_writer import write_table  # compiled: loaded to write
 
     atomic_write(path, lambda p: write_table(p, columns, exact))
 

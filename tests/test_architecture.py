@@ -14,7 +14,7 @@ DOC = SRC.parents[1] / "docs" / "architecture.md"
 #: ``from fdd_harness import run`` loads the module the package root exports ``run`` from
 EXPORTS = {**fdd_harness._EXPORTS, **{k: m for k, (m, _) in fdd_harness._RENAMED.items()}}
 #: __main__ runs the command line: the one import beside its own layer
-ALLOWED = {"__main__.py:3 imports fdd_harness.cli (layer 10 -> 10)"}
+ALLOWED = {"__main__.py:10 imports fdd_harness.cli (layer 10 -> 10)"}
 
 
 def layers() -> dict[str, int]:
@@ -138,7 +138,7 @@ def test_imports_inside_functions_are_only_the_heavy_ones():
     wrong = []
     for f in sorted(SRC.rglob("*.py")):
         rel = f.relative_to(SRC).as_posix()
-        if rel in ("cli.py", "api.py"):
+        if rel in ("cli.py", "api.py", "__main__.py"):  # the command line and the façade
             continue
         allowed = LATE + LATE_IN.get(rel, ())
         wrong += [f"{rel}:{line} imports {mod} inside a function" for line, mod in late_imports(f)

@@ -190,3 +190,51 @@ def test_a_killed_sweeps_workers_die_with_it_and_it_resumes(tmp_path, uninterrup
     assert len((out / "runs.jsonl").read_text().splitlines()) < 12
     _resume(f, out, tmp_path)
     pd.testing.assert_frame_equal(sweep_rows(out), uninterrupted)
+
+
+def test_an_interrupt_an_extension_turns_into_its_own_error_is_still_an_interrupt(monkeypatch,
+                                                                                  capsys):
+    """pydantic_core's Rust, interrupted while it loads, raises a PanicException (no
+    Exception: a BaseException); numpy an ImportError. After a Ctrl-C either is an
+    interrupt (exit 130, one line); without one, a SystemExit still passes."""
+    from fdd_harness import cli
+
+    class Panic(BaseException):
+        pass
+
+    def panicked(args):
+        cli._INTERRUPTED[0] = True  # as the handler main installs records a Ctrl-C
+        raise Panic("failed to import the datetime C API")
+
+    monkeypatch.setattr(cli, "_cmd_validate", panicked)
+    previous = signal.getsignal(signal.SIGINT)
+    try:
+        assert cli.main(["validate", "x.yaml"]) == 130
+        assert capsys.readouterr().err.startswith("fdd-harness validate: interrupted")
+
+        def exits(args):
+            raise SystemExit(4)
+
+        monkeypatch.setattr(cli, "_cmd_validate", exits)
+        with pytest.raises(SystemExit):
+            cli.main(["validate", "x.yaml"])
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def test_ctrl_c_while_the_command_line_module_loads(monkeypatch, capsys):
+    """The console script's entry imports the command line inside its own guard."""
+    import importlib.abc
+
+    from fdd_harness import __main__ as entry
+
+    class Interrupting(importlib.abc.MetaPathFinder):
+        def find_spec(self, name, path=None, target=None):
+            if name == "fdd_harness.cli":
+                raise KeyboardInterrupt
+            return None
+
+    monkeypatch.delitem(sys.modules, "fdd_harness.cli", raising=False)
+    monkeypatch.setattr(sys, "meta_path", [Interrupting(), *sys.meta_path])
+    assert entry.main() == 130
+    assert capsys.readouterr().err.strip() == "fdd-harness: interrupted before it started"

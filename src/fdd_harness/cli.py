@@ -394,6 +394,8 @@ def _cmd_report(args: argparse.Namespace) -> int:
     except UsageError:  # the line above as it is (a UsageError is a ValueError too)
         raise
     except (ValueError, KeyError, TypeError, IndexError) as exc:
+        if _INTERRUPTED[0]:  # a Ctrl-C that matplotlib turned into an error of its own
+            raise KeyboardInterrupt from exc
         # pandas, json and the plots on files that are not (or no longer) ours
         raise UsageError([f"fdd-harness report: {out}: its files cannot be read as a run's, "
                           f"a sweep's, a search's, a replay's or an ALFA benchmark's output "
@@ -1096,11 +1098,34 @@ def _forget_unhandled_interrupt() -> None:
         pass
 
 
+#: Set by the interrupt handler :func:`main` installs: a Ctrl-C arrived. An extension module
+#: being imported may turn the interrupt into an exception of its own (numpy an ImportError,
+#: pydantic_core's Rust a PanicException, which is no Exception), so main reads this flag,
+#: not only the exception's type.
+_INTERRUPTED = [False]
+
+
+def _on_sigint(signum, frame) -> None:
+    _INTERRUPTED[0] = True
+    raise KeyboardInterrupt
+
+
+def _was_interrupted(exc: BaseException) -> bool:
+    return _INTERRUPTED[0] or _interrupted_inside(exc)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    _INTERRUPTED[0] = False
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:  # not when ignored
+        signal.signal(signal.SIGINT, _on_sigint)
     try:
         parser = build_parser()
         args = parser.parse_args(argv)  # argparse exits 2 on bad arguments itself
-    except KeyboardInterrupt:  # Ctrl-C before a command started: nothing was written
+    except BaseException as exc:  # Ctrl-C before a command started: nothing was written
+        if isinstance(exc, SystemExit) and not _INTERRUPTED[0]:
+            raise
+        if not (isinstance(exc, KeyboardInterrupt) or _was_interrupted(exc)):
+            raise
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         print("fdd-harness: interrupted before it started", file=sys.stderr)
         _forget_unhandled_interrupt()
@@ -1125,8 +1150,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"fdd-harness {args.command}: cannot write or read{where}: "
               f"{exc.strerror or exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except Exception as exc:  # a bug: say where to report it
-        if _interrupted_inside(exc):  # Ctrl-C inside an import (numpy turns it into this)
+    except BaseException as exc:  # a bug: say where to report it
+        if isinstance(exc, SystemExit) and not _INTERRUPTED[0]:
+            raise
+        if not isinstance(exc, Exception) and not _INTERRUPTED[0]:
+            raise
+        if _was_interrupted(exc):  # Ctrl-C inside an import (numpy turns it into this)
             signal.signal(signal.SIGINT, signal.SIG_IGN)
             print(f"fdd-harness {args.command}: interrupted; nothing half-written (earlier "
                   "outputs are as they were)", file=sys.stderr)

@@ -105,7 +105,8 @@ def run_reference(meas: np.ndarray, cmd: np.ndarray, params: np.ndarray, dt_s: f
     dec = np.full((n, nf), np.nan)
     declared = np.zeros(n, dtype=np.int64)
     filt[:last] = clf.moving_average(raw[:last], cfg.maf_window)
-    gate = (gate_open(states[:, :last], kinds, cmd[:last], cfg)
+    gate = (clf.latched(gate_open(states[:, :last], kinds, cmd[:last], cfg),
+                        cfg.gate_latch_samples)
             | clf.held_open(filt[:last], cfg.ratio_threshold, cfg.confirm_probability,
                             cfg.gate_hold_samples))
     dec[:last] = clf.decide(filt[:last], cfg.ratio_threshold, gate)

@@ -130,7 +130,9 @@ def test_compiled_bank_equals_the_reference_path_in_turbulence_with_the_gate(pla
     # gate that holds a fault back at most 30 samples; both paths agree, and each changes
     # the declarations here (the gate's hold opens it where the gate alone is shut)
     for update in ({"confirm_decrement": 2}, {"gate_hold_samples": 30},
-                   {"confirm_decrement": 1, "gate_hold_samples": 30}):
+                   {"confirm_decrement": 1, "gate_hold_samples": 30},
+                   {"gate_latch_samples": 40}, {"gate_latch_samples": 25,
+                                                "gate_hold_samples": 30}):
         var = longer.model_copy(update=update)
         fast3 = run_bank(rec.meas, rec.cmd, PARAMS, DT, var)
         ref3 = run_reference(rec.meas, rec.cmd, PARAMS, DT, var)

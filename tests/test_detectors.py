@@ -160,6 +160,7 @@ def test_imm_mixing_equals_filterpy_imm_estimator_on_a_linear_two_mode_system():
     P = np.array([np.eye(2), np.eye(2)])
     mu = mu0.copy()
     hist, run = np.zeros((1, 2)), np.zeros(4, dtype=np.int64)
+    age = kernels.gate_ages(2)
     truth = np.array([0.0, 1.0])
     mu_after = []
     for k in range(1, 80):
@@ -179,7 +180,7 @@ def test_imm_mixing_equals_filterpy_imm_estimator_on_a_linear_two_mode_system():
             maha = float(r @ np.linalg.solve(S, r))
             logp[j] = math.log(cbar[j]) - 0.5 * (maha + math.log(np.linalg.det(S))
                                                  + math.log(2 * math.pi))
-        chain = kernels.Chain(mu, hist, run, True, 0.0, 2.0, 0.9, 1, 0.0, 0, 0, 0.0,
+        chain = kernels.Chain(mu, hist, run, age, True, 0.0, 2.0, 0.9, 1, 0.0, 0, 0, 0, 0.0,
                               np.zeros(2))
         kernels.chain_step(k, logp, chain, np.zeros(2), np.zeros(2), np.ones(2), 0.0)
         ref.predict()
@@ -199,14 +200,14 @@ def test_confirmation_lengthens_with_the_turbulence_intensity():
 
     turb = np.r_[np.zeros(40), np.full(60, 0.5), np.full(60, 0.26), np.zeros(40)]
     p, hist = np.empty(3), np.zeros((20, 3))
-    run = np.zeros(4, dtype=np.int64)
+    run, age = np.zeros(4, dtype=np.int64), kernels.gate_ages(3)
     kernels.chain_start(0.001, p, hist, np.zeros(3), np.zeros(3))
     declared, decided = [], []
     for k in range(1, len(turb) + 1):
         fault = 30 <= k < 60 or 75 <= k < 200
         logp = np.log(np.array([1.0, 1e-9, 1e-9] if not fault else [1e-9, 1.0, 1e-9]))
-        chain = kernels.Chain(p, hist, run, True, 0.001, 14.0, 0.95, 10, 40.0, 0, 0, 0.0,
-                              np.zeros(2))
+        chain = kernels.Chain(p, hist, run, age, True, 0.001, 14.0, 0.95, 10, 40.0, 0, 0, 0,
+                              0.0, np.zeros(2))
         dec = np.zeros(3)
         declared.append(kernels.chain_step(k, logp, chain, np.zeros(3), dec,
                                            np.ones(3), turb[k - 1]))
@@ -259,13 +260,13 @@ def test_the_gate_holds_a_fault_back_only_for_gate_hold_samples():
 
     def chain(hold, n=120):
         p, hist = np.empty(3), np.zeros((20, 3))
-        run = np.zeros(4, dtype=np.int64)
+        run, age = np.zeros(4, dtype=np.int64), kernels.gate_ages(3)
         kernels.chain_start(0.001, p, hist, np.zeros(3), np.zeros(3))
         out, filt = [], []
         for k in range(1, n + 1):
             logp = np.log(np.array([1e-6, 1.0, 1e-6])) + np.log(p)
-            c = kernels.Chain(p, hist, run, True, 0.001, 14.0, 0.95, 10, 0.0, 0, hold, 0.0,
-                              np.zeros(2))
+            c = kernels.Chain(p, hist, run, age, True, 0.001, 14.0, 0.95, 10, 0.0, 0, hold, 0,
+                              0.0, np.zeros(2))
             f = np.zeros(3)
             out.append(kernels.chain_step(k, logp, c, f, np.zeros(3),
                                           np.array([1.0, 0.0, 1.0]), 0.0))
@@ -475,15 +476,15 @@ def test_the_gate_holds_back_a_declaration_and_ends_a_standing_one():
     surface back at its command, as after a fault clears), the declaration ends at once
     though the probabilities still favour the aileron (a float passing through its command
     drops it too: the price, docs/estimator.md)."""
-    def chain(gates):
+    def chain(gates, latch=0):
         p, hist = np.empty(3), np.zeros((20, 3))
-        run = np.zeros(4, dtype=np.int64)
+        run, age = np.zeros(4, dtype=np.int64), kernels.gate_ages(3)
         kernels.chain_start(0.001, p, hist, np.zeros(3), np.zeros(3))
         out = []
         for k, g in enumerate(gates, start=1):
             logp = np.log(np.array([1e-6, 1.0, 1e-6])) + np.log(p)
-            chain = kernels.Chain(p, hist, run, True, 0.001, 14.0, 0.95, 10, 0.0, 0, 0, 0.0,
-                                  np.zeros(2))
+            chain = kernels.Chain(p, hist, run, age, True, 0.001, 14.0, 0.95, 10, 0.0, 0, 0,
+                                  latch, 0.0, np.zeros(2))
             out.append(kernels.chain_step(k, logp, chain, np.zeros(3), np.zeros(3),
                                           np.array([1.0, g, 1.0]), 0.0))
         return np.array(out)
@@ -494,6 +495,23 @@ def test_the_gate_holds_back_a_declaration_and_ends_a_standing_one():
     assert (declared[40:60] == 0).all()
     # open again: a new declaration, confirmed anew (10 samples)
     assert (declared[60:69] == 0).all() and (declared[69:] == 1).all()
+    # gate_latch_samples 5: a gate, once open, stays open 5 samples more; the declaration
+    # outlives the shut gate by 5 samples, and a gate open one sample in six (a float
+    # swinging through its command) holds a declaration that 0 never makes
+    latched = chain([1.0] * 40 + [0.0] * 20 + [1.0] * 30, latch=5)
+    assert (latched[35:45] == 1).all() and (latched[45:60] == 0).all()
+    blink = ([1.0] + [0.0] * 5) * 15
+    assert (chain(blink) == 0).all()
+    held = chain(blink, latch=5)
+    assert (held[:25] == 0).all() and (held[35:] == 1).all()
+    # the numpy statement of the latch (the reference bank's) agrees
+    from fdd_harness.estimation import classifier as clf
+
+    g = np.array([[1.0, b, 1.0] for b in blink]) > 0
+    np.testing.assert_array_equal(clf.latched(g, 5)[:, 1], np.ones(len(blink), dtype=bool))
+    np.testing.assert_array_equal(clf.latched(g, 2)[:, 1],
+                                  np.array(([True] * 3 + [False] * 3) * 15))
+    np.testing.assert_array_equal(clf.latched(g, 0), g)
 
 
 @pytest.mark.parametrize("method", ["mmae_ukf", "mmae_ekf", "imm"])

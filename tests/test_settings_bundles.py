@@ -22,7 +22,7 @@ from fdd_harness.estimation.inputs import (
     InputsState,
     model_inputs,
 )
-from fdd_harness.estimation.kernels import CHAIN_SETTINGS, Chain
+from fdd_harness.estimation.kernels import CHAIN_SETTINGS, Chain, gate_ages
 from fdd_harness.estimation.onboard import OnboardModel, default_params
 from fdd_harness.experiments.plan import flight_plan
 from fdd_harness.experiments.scenario import validate_mapping
@@ -42,7 +42,8 @@ CHANGED_INPUTS = {"actuator_tau_s": 0.03, "actuator_rate_limit_rad_s": 4.0,
 CHANGED_CHAIN = {"use_alpha_term": False, "probability_floor": 0.002, "ratio_threshold": 9.0,
                  "confirm_probability": 0.9, "confirm_samples": 7,
                  "confirm_samples_per_mps": 3.0, "confirm_decrement": 2,
-                 "gate_hold_samples": 40, "declare_min_offset_deg": 1.5,
+                 "gate_hold_samples": 40, "gate_latch_samples": 12,
+                 "declare_min_offset_deg": 1.5,
                  "declare_offset_per_mps": [2.0, 3.0]}
 
 
@@ -71,7 +72,7 @@ def test_the_bundles_declare_no_default_and_name_only_settings():
     assert CHAIN_SETTINGS == ("use_alpha_term", "probability_floor", "ratio_threshold",
                               "confirm_probability", "confirm_samples",
                               "confirm_samples_per_mps", "confirm_decrement",
-                              "gate_hold_samples")
+                              "gate_hold_samples", "gate_latch_samples")
 
 
 @pytest.mark.parametrize("method", ["mmae_ukf", "imm", "residual_chi2", "surface_estimate"])
@@ -118,7 +119,8 @@ def test_a_changed_default_in_the_model_reaches_the_bundles():
     cfg = Changed.model_validate({"method": "mmae_ukf", "preset": "paper"})
     ins = cfg.input_settings()
     assert (ins.air_smooth_s, ins.turbulence_floor_mps) == (0.37, 0.11)
-    chain = Chain.of(cfg, np.zeros(3), np.zeros((2, 3)), np.zeros(4, dtype=np.int64))
+    chain = Chain.of(cfg, np.zeros(3), np.zeros((2, 3)), np.zeros(4, dtype=np.int64),
+                     gate_ages(3))
     assert (chain.confirm_samples, chain.ratio_threshold) == (13, 11.0)
 
 

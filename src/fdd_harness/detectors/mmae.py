@@ -48,6 +48,7 @@ from fdd_harness.estimation.kernels import (
     ekf_step,
     filter_name,
     filter_scratch,
+    gate_ages,
     keep_filter,
     kind_dim,
     offset_gate,
@@ -241,6 +242,7 @@ class BankRunner(CompiledRunner):
         self.p = np.empty(nf)
         self.hist = np.zeros((cfg.maf_window, nf))
         self.run = np.zeros(4, dtype=np.int64)
+        self.gate_age = gate_ages(nf)
         self.weights = sigma_weights(self.dims, cfg.sigma_alpha, cfg.sigma_beta,
                                      cfg.sigma_kappa)
 
@@ -270,7 +272,7 @@ class BankRunner(CompiledRunner):
         cfg = self.cfg
         return (Model(self.params, self.dt_s),
                 Filters(self.x, self.P, self.Q, self.R, self.kinds, *self.weights),
-                Chain.of(cfg, self.p, self.hist, self.run),
+                Chain.of(cfg, self.p, self.hist, self.run, self.gate_age),
                 BankOut(**out))
 
     def bind(self, z: np.ndarray, c: np.ndarray, out: dict) -> tuple:

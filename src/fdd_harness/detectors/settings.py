@@ -314,6 +314,10 @@ class BankSettings(FilterSettings):
     gate_hold_samples: int = Field(0, ge=0, le=MAX_WINDOW_SAMPLES, description="the gate "
                                    "holds a fault back only until the ungated decision has "
                                    "named it this many samples in a row (0: always)")
+    gate_latch_samples: int = Field(0, ge=0, le=MAX_WINDOW_SAMPLES, description="a fault "
+                                    "filter's gate, once open, stays open this many samples "
+                                    "more (a float's offset swings through the command: "
+                                    "0, each sample's offset alone)")
     turbulence_reference_airspeed_mps: float = Field(
         0.0, ge=0, le=100, description="the airspeed at which the gate's widening and the "
         "confirmation's lengthening hold as set: elsewhere they read the turbulence "

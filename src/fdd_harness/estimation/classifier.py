@@ -87,6 +87,19 @@ def decide(filtered: np.ndarray, ratio_threshold: float,
     return out
 
 
+def latched(gate: np.ndarray, samples: int) -> np.ndarray:
+    """(n, K): where each mode's ``gate`` (n, K) was open at this step or at one of the
+    ``samples`` steps before it (a gate, once open, stays open that many steps more; 0: the
+    gate itself)."""
+    gate = np.asarray(gate, dtype=bool)
+    if samples <= 0:
+        return gate.copy()
+    c = np.cumsum(np.vstack([np.zeros((1, gate.shape[1]), dtype=np.int64), gate]), axis=0)
+    k = np.arange(1, len(gate) + 1)
+    lo = np.maximum(k - 1 - samples, 0)
+    return (c[k] - c[lo]) > 0
+
+
 def held_open(filtered: np.ndarray, ratio_threshold: float, probability: float,
               hold: int) -> np.ndarray:
     """(n, K): where the ungated ratio decision (above ``probability``) has named the same

@@ -99,7 +99,8 @@ class OneFilter(NamedTuple):
 class Chain(NamedTuple):
     """The classifier chain's state (the probabilities ``p``, the moving-average window
     ``hist``, the confirmation run and the ungated decision's run ``run`` = [mode, length,
-    ungated mode, ungated length], all updated in place) and its
+    ungated mode, ungated length], the samples since each mode's gate was last open
+    ``gate_age``, all updated in place) and its
     settings (docs/method.md sections 3-5): the bank settings of the same names
     (:data:`CHAIN_SETTINGS`), then the declaration gate in rad (from the settings'
     ``declare_min_offset_deg`` and ``declare_offset_per_mps``). Built by :meth:`of`, never
@@ -108,6 +109,7 @@ class Chain(NamedTuple):
     p: np.ndarray
     hist: np.ndarray
     run: np.ndarray
+    gate_age: np.ndarray
     use_alpha_term: bool
     probability_floor: float
     ratio_threshold: float
@@ -116,21 +118,37 @@ class Chain(NamedTuple):
     confirm_samples_per_mps: float
     confirm_decrement: int
     gate_hold_samples: int
+    gate_latch_samples: int
     gate_min_rad: float
     gate_per_mps_rad: np.ndarray
 
     @classmethod
-    def of(cls, settings, p: np.ndarray, hist: np.ndarray, run: np.ndarray) -> Chain:
+    def of(cls, settings, p: np.ndarray, hist: np.ndarray, run: np.ndarray,
+           gate_age: np.ndarray) -> Chain:
         """The chain over these state arrays with the classifier fields of ``settings`` (a
         bank's settings: :class:`fdd_harness.detectors.settings.BankSettings`); ``run`` of 4
-        integers (the compiled step does not check its bounds)."""
+        integers and ``gate_age`` of one integer per mode (:func:`gate_ages`; the compiled
+        step does not check their bounds)."""
         if run.shape != (4,) or run.dtype != np.int64:
             raise ValueError(f"run of shape {run.shape} and {run.dtype}: expected (4,) int64 "
                              "([mode, length, ungated mode, ungated length])")
-        return cls(p, hist, run, **{name: getattr(settings, name) for name in CHAIN_SETTINGS},
+        if gate_age.shape != p.shape or gate_age.dtype != np.int64:
+            raise ValueError(f"gate_age of shape {gate_age.shape} and {gate_age.dtype}: "
+                             f"expected {p.shape} int64 (one per mode)")
+        return cls(p, hist, run, gate_age,
+                   **{name: getattr(settings, name) for name in CHAIN_SETTINGS},
                    gate_min_rad=math.radians(settings.declare_min_offset_deg),
                    gate_per_mps_rad=np.radians(np.asarray(settings.declare_offset_per_mps,
                                                           dtype=np.float64)))
+
+
+#: A gate that has never been open is this many samples old.
+GATE_NEVER = 2**62
+
+
+def gate_ages(n_modes: int) -> np.ndarray:
+    """The ``gate_age`` state of a chain that has not started: no gate ever open."""
+    return np.full(n_modes, GATE_NEVER, dtype=np.int64)
 
 
 #: The fields of :class:`Chain` read by name from a bank's settings.
@@ -578,6 +596,14 @@ def chain_step(k, logp, chain, filt_k, dec_k, gate, turbulence_mps):
         if f != j and filt_k[f] > second:
             second = filt_k[f]
     ratio = filt_k[j] / second if second > 0 else np.inf
+    # a gate, once open, stays open gate_latch_samples more samples (0: this sample's alone)
+    age = chain.gate_age
+    for f in range(nm):
+        if gate[f] > 0.0:
+            age[f] = 0
+        elif age[f] < GATE_NEVER:
+            age[f] += 1
+    open_j = age[j] <= chain.gate_latch_samples
     # the gate holds back a new declaration and ends a standing one (a fault filter whose
     # surface is back at its command, as after a fault clears, is not declared); with
     # gate_hold_samples, only until the ungated decision has named the same fault that long
@@ -588,7 +614,7 @@ def chain_step(k, logp, chain, filt_k, dec_k, gate, turbulence_mps):
         ungated = j if (j != 0 and ratio >= chain.ratio_threshold
                         and filt_k[j] > chain.confirm_probability) else 0
         held = confirm_step(ungated, run[2:], hold)
-    if j != 0 and ratio >= chain.ratio_threshold and (gate[j] > 0.0 or held == j):
+    if j != 0 and ratio >= chain.ratio_threshold and (open_j or held == j):
         for f in range(nm):
             dec_k[f] = filt_k[f]
     else:

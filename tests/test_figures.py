@@ -99,11 +99,14 @@ def run_folder(tmp_path: Path) -> Path:
     faults = [{"surface": "aileron", "kind": "floating", "start_s": 5.0, "end_s": 10.0,
                "reached": True, "ended_in_run": True, "detectable": True, "detected": True,
                "detection_delay_s": 0.3, "time_to_clear_s": 0.1,
-               "first_declaration": {"mode": "aileron"}},
+               "first_declaration": {"mode": "aileron", "start_s": 5.3},
+               "isolated_as": "aileron", "delay_s": 0.3, "misisolated": False,
+               "declared_at_onset": "none", "coverage": 0.9},
               {"surface": "rudder", "kind": "lock_in_place", "start_s": 15.0, "end_s": 20.0,
                "reached": True, "ended_in_run": True, "detectable": False, "detected": False,
                "detection_delay_s": None, "time_to_clear_s": None,
-               "first_declaration": None}]
+               "first_declaration": None, "isolated_as": None, "delay_s": None,
+               "misisolated": None, "declared_at_onset": "none", "coverage": None}]
     (d / "summary.json").write_text(json.dumps({
         "scenario": "made_up", "preset": "robust", "seed": 4, "status": "ok",
         "faults": faults, "config": {"fdd": {"name": None, "confirm_probability": 0.95,

@@ -141,6 +141,7 @@ def test_one_serialisation_read_back_and_printed():
 def _fault_row(detected: bool, delay: float | None, surface="aileron") -> dict:
     return {"surface": surface, "kind": "floating", "start_s": 20.0, "end_s": 40.0,
             "detectable": True, "reached": True, "detected": detected,
+            "isolated_as": surface if detected else None,
             "detection_delay_s": delay if detected else None, "misisolated": False,
             "overisolated": False, "isolated": detected,
             "first_declaration": {"mode": surface, "start_s": 20.0 + delay} if detected

@@ -262,7 +262,8 @@ def _f(surface, detected, delay=None, first=None, standing="none", detectable=Tr
        misisolated=False, clear=0.5):
     return {"surface": surface, "kind": "lock_in_place", "start_s": 30.0, "end_s": 40.0,
             "detectable": detectable, "reached": True, "ended_in_run": True,
-            "detected": detected, "detection_delay_s": delay,
+            "detected": detected, "detection_delay_s": delay, "isolated_as": first,
+            "delay_s": delay,
             "first_declaration": None if first is None else {"mode": first, "start_s": 0},
             "misisolated": misisolated, "declared_at_onset": standing,
             "time_to_clear_s": clear, "coverage": 0.5, "estimate_rms_deg": 0.1,
@@ -401,8 +402,31 @@ def test_typed_scores_read_back_what_they_write():
     # a run's record holds more than its scores: the rest is left to its reader
     assert RunScore.from_dict({**written, "status": "ok", "seed": 3}) == sc
     assert FaultScore.from_dict(reached).delay_s == 0.5 and FaultScore.from_dict(reached).scored
-    # a record cut or edited by hand: the fields it lacks are named
-    with pytest.raises(ValueError, match="a FaultScore without surface, kind"):
-        FaultScore.from_dict({k: v for k, v in reached.items() if k not in ("surface", "kind")})
-    with pytest.raises(ValueError, match="expected a mapping"):
-        RunScore.from_dict({**written, "faults": [3]})
+    # a record cut or edited by hand: where, the field, its value and what it should be
+    at = "runs.jsonl: run 3, detector mmae_ukf"
+    cases = [({k: v for k, v in reached.items() if k not in ("surface", "kind")},
+              f"{at}, faults[0]: no surface, kind; expected every field of a FaultScore"),
+             ({k: v for k, v in reached.items() if k != "detected"},
+              f"{at}, faults[0]: no detected; expected every field of a FaultScore the run "
+              "reached"),
+             ({**reached, "kind": 5}, f"{at}, faults[0]: kind: 5; expected a string"),
+             ({**reached, "reached": "false"},
+              f"{at}, faults[0]: reached: 'false'; expected true or false"),
+             ({**reached, "delay_s": "abc"},
+              f"{at}, faults[0]: delay_s: 'abc'; expected a number or null"),
+             ({**reached, "first_declaration": "x"},
+              f"{at}, faults[0]: first_declaration: 'x'; expected a mapping or null"),
+             ({**reached, "first_declaration": {"mode": "aileron"}},
+              f"{at}, faults[0], first_declaration: no start_s"),
+             ({**reached, "surface": "wing"}, f"{at}, faults[0]: surface: 'wing'; expected one"),
+             ({**reached, "detection_delay_s": None},
+              f"{at}, faults[0]: detection_delay_s: None; expected a number (the fault is "
+              "detected)")]
+    for bad, says in cases:
+        with pytest.raises(ValueError) as err:
+            RunScore.from_dict({**written, "faults": [bad]}, at)
+        assert str(err.value).startswith(says), (str(err.value), says)
+    with pytest.raises(ValueError, match=f"^{at}, faults\\[0\\]: int; expected a mapping"):
+        RunScore.from_dict({**written, "faults": [3]}, at)
+    with pytest.raises(ValueError, match=f"^{at}: faults: dict; expected a list"):
+        RunScore.from_dict({**written, "faults": {"a": 1}}, at)

@@ -304,3 +304,38 @@ def test_a_sweep_runs_every_detector_and_compares_them(tmp_path):
     plots = tmp_path / "out" / "plots"
     assert (plots / "comparison.png").stat().st_size > 0
     assert (plots / "tradeoff.png").stat().st_size > 0
+
+
+def test_a_record_edited_by_hand_is_named_on_resume_and_report(reference, tmp_path):
+    """A runs.jsonl whose scores no longer read as the referee wrote them (a field deleted,
+    a value of the wrong kind): resume and report refuse it with the file, the run, the
+    detector and the field, exit 2, and the folder as it was; nothing is scored silently
+    without it."""
+    import shutil
+
+    from fdd_harness.errors import InputError
+    from fdd_harness.rows import read_records
+
+    f, out, _ = reference
+    lines = (out / "runs.jsonl").read_text().splitlines()
+    rec = json.loads(lines[2])
+    name = rec["primary"]
+    for change, says in ((lambda ft: ft.pop("detected"), "no detected"),
+                         (lambda ft: ft.update(first_declaration=[1, 2]),
+                          "first_declaration: [1, 2]; expected a mapping or null")):
+        bad = tmp_path / f"bad{len(says)}"
+        shutil.copytree(out, bad)
+        r = json.loads(lines[2])
+        change(r["detectors"][name]["faults"][0])
+        (bad / "runs.jsonl").write_text("\n".join([*lines[:2], json.dumps(r), *lines[3:]])
+                                        + "\n")
+        before = {p.name: p.read_bytes() for p in bad.iterdir() if p.is_file()}
+        where = f"{bad / 'runs.jsonl'}: run {rec['run']}, detector {name}, faults[0]: {says}"
+        with pytest.raises(InputError) as err:
+            read_records(bad / "runs.jsonl")
+        assert str(err.value).startswith(where), str(err.value)
+        with pytest.raises(InputError, match="detector"):
+            run_sweep(f, bad, resume=True)
+        p = main_in_process("report", bad)
+        assert p.returncode == 2 and where in p.stderr and "Traceback" not in p.stderr, p.stderr
+        assert {p.name: p.read_bytes() for p in bad.iterdir() if p.is_file()} == before

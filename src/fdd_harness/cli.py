@@ -391,7 +391,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
                               "summary.json (a search), declarations.csv + summary.json (a "
                               "replay) or flights.json + declarations/ + summary.json (an "
                               "ALFA benchmark) there"])
-    except UsageError:  # the line above as it is (a UsageError is a ValueError too)
+    except InputError:  # the line above, or a record's own (each names its file): as it is
         raise
     except (ValueError, KeyError, TypeError, IndexError) as exc:
         if _INTERRUPTED[0]:  # a Ctrl-C that matplotlib turned into an error of its own

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from fdd_harness.config import json_ready
+from fdd_harness.errors import InputError
 from fdd_harness.scoring import SCORED, fault_scores, overlap_scores
 
 #: Per-fault columns ``f{j}_{field}`` of runs.csv: the scoring contract's per-fault fields
@@ -151,9 +152,35 @@ def iter_records(path: str | Path) -> Iterator[dict]:
 
 def read_records(path: str | Path) -> list[dict]:
     """The records of a ``runs.jsonl`` (a line cut short by a crash is not a record), one
-    per run, in run order."""
+    per run, in run order, each one's scores checked (:func:`check_record`: an
+    :class:`~fdd_harness.errors.InputError` naming the file, the run, the detector and the
+    field of a record edited or written by something else)."""
     out = {r["run"]: r for r in iter_records(path) if isinstance(r.get("run"), int)}
+    for k, rec in out.items():
+        try:
+            check_record(rec, f"{path}: run {k}")
+        except ValueError as exc:
+            raise InputError([str(exc)], file=str(path)) from None
     return [out[k] for k in sorted(out)]
+
+
+def check_record(rec: dict, where: str) -> None:
+    """A record's detector entries and their scores read back as the referee wrote them
+    (:class:`fdd_harness.scoring.FaultScore` and ``OverlapScore``): a ValueError naming
+    ``where``, the detector and the field otherwise."""
+    dets = rec.get("detectors")
+    if dets is None:
+        return
+    if not isinstance(dets, dict):
+        raise ValueError(f"{where}: detectors: {type(dets).__name__}; expected a mapping of "
+                         "detector entries")
+    for name, det in dets.items():
+        at = f"{where}, detector {name}"
+        if not isinstance(det, dict):
+            raise ValueError(f"{at}: {type(det).__name__}; expected a mapping (its entry)")
+        if "faults" in det:
+            fault_scores(det, at)
+        overlap_scores(det, at)
 
 
 def dumps(rec: dict) -> str:
@@ -192,12 +219,13 @@ def scored_runs(records: list[dict], detector: str | None = None) -> list[dict[s
               and rec.get("reason_kind") in PRIMARY_FAILURES and det.get("status") == "ok"):
             r["status"], r["reason"] = "ok", ""  # the primary failed, not the flight
         faults = []
-        for f in det.get("faults") or []:
-            f = dict(f)
-            first = f.get("first_declaration")
-            f["first_declaration"] = None if not first else {"mode": first.get("mode"),
-                                                             "start_s": first.get("start_s")}
-            if f.get("declared_at_onset") is None:
+        for f, typed in zip(det.get("faults") or [], fault_scores(det) if det.get("faults")
+                            else (), strict=True):
+            f = dict(f)  # as written, the first declaration cut to what is scored
+            first = typed.first_declaration
+            f["first_declaration"] = None if not first else {"mode": first["mode"],
+                                                             "start_s": first["start_s"]}
+            if typed.declared_at_onset is None:
                 f["declared_at_onset"] = "none"
             faults.append(f)
         r["faults"] = faults

@@ -235,16 +235,50 @@ def _in_order(obj: Any, names: Sequence[str]) -> dict[str, Any]:
     return {n: getattr(obj, n) for n in names}
 
 
-def _known(cls: type, d: Mapping[str, Any]) -> dict[str, Any]:
-    """The fields of ``cls`` that ``d`` holds; a ValueError naming those it must hold and
-    does not (a record cut or edited by hand)."""
+def _number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+#: What a written field may hold, by its annotation (a record's field read back is checked).
+_KINDS: dict[str, tuple[Any, str]] = {
+    "str": (lambda v: isinstance(v, str), "a string"),
+    "bool": (lambda v: isinstance(v, bool), "true or false"),
+    "float": (_number, "a number"),
+    "int": (lambda v: isinstance(v, int) and not isinstance(v, bool), "an integer"),
+    "Mapping[str, Any]": (lambda v: isinstance(v, Mapping), "a mapping"),
+}
+
+
+def _known(cls: type, d: Mapping[str, Any], where: str = "",
+           required_when_reached: Sequence[str] = ()) -> dict[str, Any]:
+    """The fields of ``cls`` that ``d`` holds, each checked against its annotation; a
+    ValueError naming where (``where``), the field, its value and what it should be, for a
+    field of the wrong kind or one it must hold and does not (a record cut or edited by
+    hand). ``required_when_reached``: held too when ``d["reached"]`` is true."""
+    at = f"{where}: " if where else ""
     if not isinstance(d, Mapping):
-        raise ValueError(f"a {cls.__name__}: expected a mapping of its fields, got "
-                         f"{type(d).__name__}")
-    missing = [f.name for f in fields(cls) if f.default is MISSING and f.name not in d]
+        raise ValueError(f"{at}{type(d).__name__}; expected a mapping of {cls.__name__} "
+                         "fields")
+    need = [f.name for f in fields(cls) if f.default is MISSING]
+    if d.get("reached") is True:
+        need += list(required_when_reached)
+    missing = [n for n in need if n not in d]
     if missing:
-        raise ValueError(f"a {cls.__name__} without {', '.join(missing)}")
-    return {f.name: d[f.name] for f in fields(cls) if f.name in d}
+        raise ValueError(f"{at}no {', '.join(missing)}; expected every field of a "
+                         f"{cls.__name__}{' the run reached' if d.get('reached') else ''}")
+    out = {}
+    for f in fields(cls):
+        if f.name not in d:
+            continue
+        v = d[f.name]
+        kind = str(f.type)
+        optional = kind.endswith(" | None")
+        check = _KINDS.get(kind.removesuffix(" | None"))
+        if check is not None and not (v is None and optional) and not check[0](v):
+            raise ValueError(f"{at}{f.name}: {v!r:.60}; expected {check[1]}"
+                             + (" or null" if optional else ""))
+        out[f.name] = v
+    return out
 
 
 @dataclass(frozen=True)
@@ -294,9 +328,27 @@ class FaultScore:
             out["first_declaration"] = dict(self.first_declaration)
         return out
 
+    #: what a fault the run reached always holds (older records may lack the others)
+    SCORED_FIELDS = ("first_declaration", "isolated_as", "delay_s", "misisolated", "detected",
+                     "detection_delay_s", "declared_at_onset", "time_to_clear_s", "coverage")
+
     @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> FaultScore:
-        return cls(**_known(cls, d))
+    def from_dict(cls, d: Mapping[str, Any], where: str = "") -> FaultScore:
+        """A fault's scores read back (``where``: what a ValueError names, e.g.
+        ``runs.jsonl: run 3, detector mmae_ukf, faults[0]``)."""
+        k = _known(cls, d, where, cls.SCORED_FIELDS)
+        at = f"{where}: " if where else ""
+        if k["surface"] not in SURFACE_MODE:
+            raise ValueError(f"{at}surface: {k['surface']!r:.60}; expected one of "
+                             f"{sorted(SURFACE_MODE)}")
+        if k.get("detected") and k.get("detection_delay_s") is None:
+            raise ValueError(f"{at}detection_delay_s: None; expected a number (the fault is "
+                             "detected)")
+        first = k.get("first_declaration")
+        if first is not None:
+            _known(Declared, first, f"{where}, first_declaration" if where
+                   else "first_declaration")
+        return cls(**k)
 
 
 @dataclass(frozen=True)
@@ -318,8 +370,8 @@ class OverlapScore:
         return _in_order(self, self.HEAD if not self.reached else [f.name for f in fields(self)])
 
     @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> OverlapScore:
-        return cls(**_known(cls, d))
+    def from_dict(cls, d: Mapping[str, Any], where: str = "") -> OverlapScore:
+        return cls(**_known(cls, d, where, ("isolated", "delay_s", "coverage")))
 
 
 @dataclass(frozen=True)
@@ -352,25 +404,49 @@ class RunScore:
         return out
 
     @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> RunScore:
+    def from_dict(cls, d: Mapping[str, Any], where: str = "") -> RunScore:
         """A run's scores read back from its summary or its record (other keys ignored)."""
-        k = _known(cls, d)
-        k["faults"] = tuple(FaultScore.from_dict(f) for f in d["faults"])
-        k["overlaps"] = tuple(OverlapScore.from_dict(o) for o in d.get("overlaps") or ())
+        k = _known(cls, d, where)
+        k["faults"] = tuple(fault_scores(d, where))
+        k["overlaps"] = tuple(overlap_scores(d, where))
         k["false_alarms"] = tuple(d["false_alarms"])
         k["false_alarms_per_hour_ci95"] = Interval.from_dict(d["false_alarms_per_hour_ci95"])
         k["declarations"] = tuple(d["declarations"])
         return cls(**k)
 
 
-def fault_scores(run: Mapping[str, Any]) -> list[FaultScore]:
-    """A run's (or a run record's) faults, read back."""
-    return [FaultScore.from_dict(f) for f in run["faults"]]
+def _rows(run: Mapping[str, Any], key: str, where: str, optional: bool = False) -> list:
+    at = f"{where}: " if where else ""
+    rows = run.get(key) if optional else run[key]
+    if rows is None and optional:
+        return []
+    if not isinstance(rows, list):
+        raise ValueError(f"{at}{key}: {type(rows).__name__}; expected a list")
+    return rows
 
 
-def overlap_scores(run: Mapping[str, Any]) -> list[OverlapScore]:
+def fault_scores(run: Mapping[str, Any], where: str = "") -> list[FaultScore]:
+    """A run's (or a run record's) faults, read back; ``where`` prefixes what a ValueError
+    says (``faults[j]`` follows it)."""
+    sep = ", " if where else ""
+    return [FaultScore.from_dict(f, f"{where}{sep}faults[{j}]")
+            for j, f in enumerate(_rows(run, "faults", where))]
+
+
+def overlap_scores(run: Mapping[str, Any], where: str = "") -> list[OverlapScore]:
     """A run's windows with both surfaces faulty, read back (none in an older record)."""
-    return [OverlapScore.from_dict(o) for o in run.get("overlaps") or ()]
+    sep = ", " if where else ""
+    return [OverlapScore.from_dict(o, f"{where}{sep}overlaps[{j}]")
+            for j, o in enumerate(_rows(run, "overlaps", where, optional=True))]
+
+
+@dataclass(frozen=True)
+class Declared:
+    """A declaration as a score names it (``first_declaration``): its mode and start; the
+    fields a written one must hold (a run's also writes its end)."""
+
+    mode: str
+    start_s: float
 
 
 class _Timeline:

@@ -24,7 +24,7 @@ import pandas as pd  # noqa: E402
 from fdd_harness.estimation.model import STATE_NAMES  # noqa: E402
 from fdd_harness.output import style  # noqa: E402
 from fdd_harness.output.style import PNG, FigureFile, save_figure  # noqa: E402
-from fdd_harness.scoring import FaultScore  # noqa: E402
+from fdd_harness.scoring import fault_scores  # noqa: E402
 from fdd_harness.vocabulary import (  # noqa: E402
     BANK_MODES,
     NO_FAULT,
@@ -139,7 +139,9 @@ def run_plots(out_dir: str | Path, file: FigureFile = PNG) -> list[Path]:
     out_dir = Path(out_dir)
     df = pd.read_csv(out_dir / "timeseries.csv")
     summary = json.loads((out_dir / "summary.json").read_text())
-    faults = [FaultScore.from_dict(f) for f in summary.get("faults", [])]
+    if not isinstance(summary, dict):
+        raise ValueError(f"summary.json: {type(summary).__name__}; expected a run's summary")
+    faults = fault_scores(summary, "summary.json") if "faults" in summary else []
     fdd = (summary.get("config") or {}).get("fdd", {})
     plots = out_dir / "plots"
     written = [_surfaces(df, summary, faults, plots / "surfaces", file)]
@@ -310,13 +312,15 @@ def replay_plots(out_dir: str | Path, file: FigureFile = PNG) -> list[Path]:
     out_dir = Path(out_dir)
     df = pd.read_csv(out_dir / "declarations.csv")
     summary = json.loads((out_dir / "summary.json").read_text())
+    if not isinstance(summary, dict):
+        raise ValueError(f"summary.json: {type(summary).__name__}; expected a replay's summary")
     if len(df) != summary.get("rows") or "t_since_start_s" not in df:
         raise ValueError(f"declarations.csv holds {len(df)} rows, summary.json says "
                          f"{summary.get('rows')}")
     df["t_s"] = df["t_since_start_s"]  # the time the scores and fault windows are in
-    summary = {**summary, "scenario": f"replay of {Path(summary['log_file']).name}",
+    summary = {**summary, "scenario": f"replay of {Path(summary.get('log_file') or 'a log').name}",
                "seed": None}
     others = [c for c in df.columns if c.startswith("declared_mode_")]
-    faults = [FaultScore.from_dict(f) for f in summary.get("faults", [])]
+    faults = fault_scores(summary, "summary.json") if "faults" in summary else []
     return [_detectors(df, summary, faults, others,
                        out_dir / "plots" / "detectors", file)]

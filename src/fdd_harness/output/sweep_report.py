@@ -40,18 +40,12 @@ def check_sweep_files(out_dir: str | Path) -> None:
     summary = json.loads((out_dir / "summary.json").read_text())
     if not isinstance(summary, dict) or "sweep" not in summary or "confusion" not in summary:
         raise ValueError("summary.json is not a sweep summary")
-    records = read_records(out_dir / "runs.jsonl")
+    records = read_records(out_dir / "runs.jsonl")  # each record's scores checked there
     if not records:
         raise ValueError("runs.jsonl holds no runs")
     for r in records:
         if not isinstance(r.get("status"), str) or not isinstance(r.get("values", {}), dict):
             raise ValueError(f"runs.jsonl: run {r.get('run')} is not a run record")
-        for d in (r.get("detectors") or {}).values():
-            for f in (d or {}).get("faults") or []:
-                for k in ("delay_s", "start_s", "estimate_rms_deg", "capacity_db"):
-                    v = f.get(k)
-                    if v is not None and not isinstance(v, (int, float)):
-                        raise ValueError(f"runs.jsonl: run {r['run']}: {k} is not a number")
     if int(summary.get("runs", -1)) != len(records):
         raise ValueError(f"summary.json counts {summary.get('runs')} runs, runs.jsonl holds "
                          f"{len(records)}")

@@ -1026,7 +1026,8 @@ def twin(ctx: Ctx) -> str:
 SPEED_REFERENCE = "c94b6d6"
 #: Each benchmark and its arguments.
 BENCHMARKS = {"bank": (), "detectors": (), "online": (), "plant": (), "loop": (), "search": (),
-              "versus": (SPEED_REFERENCE, "--pairs", "5", "--sweep-pairs", "2")}
+              "versus": (SPEED_REFERENCE, "--pairs", "5", "--sweep-pairs", "2"),
+              "floor": ("--pairs", "5")}
 
 
 def speed(ctx: Ctx) -> str:
@@ -1127,7 +1128,9 @@ carry across machines, the absolute figures are this machine's. That issue's tar
 `run --no-plots` of `paper_lip` at most 0.5x the reference's wall time and its peak memory at
 most the reference's; the paper's aileron sweep at most 0.5x; the bank at least 100x the
 filterpy bank; the plant with its autopilot (the closed loop's floor) at least 0.35 of bare
-JSBSim.""", speed),
+JSBSim. `floor.py` says how much of a whole run any run pays whatever it flies (a 1 s flight
+of the same scenario): with `versus.py`'s reference time it bounds what the 0.5x target
+leaves for the flight itself.""", speed),
 ]
 
 

@@ -43,7 +43,7 @@ def one(plant: Plant, scn) -> dict[str, float]:
                         d.model)
     t["bank"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    score(plan.scoring, rec, bank, bank.modes)
+    score(plan.scoring, rec, bank)
     t["score"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     frame = timeseries(rec, bank, plan.scoring.faults)

@@ -28,6 +28,14 @@ SCENARIO = ROOT / "scenarios" / "paper_lip.yaml"
 SHORT_S = 1.0
 
 
+def short_scenario() -> dict:
+    """The scenario as shipped, flown for :data:`SHORT_S` without its faults."""
+    short = yaml.safe_load(SCENARIO.read_text())
+    short.update(name="paper_lip_1s", duration_s=SHORT_S, faults=[],
+                 report={"skip_initial_s": 0.0, "clear_grace_s": 2.0})
+    return short
+
+
 def _timed(scenario: Path, out: Path) -> float:
     shutil.rmtree(out, ignore_errors=True)
     t0 = time.perf_counter()
@@ -43,11 +51,8 @@ def main() -> dict:
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
-        short = yaml.safe_load(SCENARIO.read_text())
-        short.update(name="paper_lip_1s", duration_s=SHORT_S, faults=[],
-                     report={"skip_initial_s": 0.0, "clear_grace_s": 2.0})
         short_file = tmp / "short.yaml"
-        short_file.write_text(yaml.safe_dump(short))
+        short_file.write_text(yaml.safe_dump(short_scenario()))
         _timed(SCENARIO, tmp / "warm")  # the compiled kernels' cache filled once
         pairs = []
         for i in range(args.pairs):

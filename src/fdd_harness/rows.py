@@ -118,7 +118,7 @@ def flatten(rec: dict) -> dict[str, Any]:
         row[f"{prefix}method"] = det.get("method")
         row[f"{prefix}detector_status"] = det.get("status")
         row[f"{prefix}us_per_step"] = det.get("us_per_step")
-        for j, f in enumerate(fault_scores(det) if det.get("faults") else ()):
+        for j, f in enumerate(fault_scores(det)):
             first = f.first_declaration or {}
             flat = {"first_declaration_mode": first.get("mode"),
                     "first_declaration_s": first.get("start_s")}
@@ -178,8 +178,7 @@ def check_record(rec: dict, where: str) -> None:
         at = f"{where}, detector {name}"
         if not isinstance(det, dict):
             raise ValueError(f"{at}: {type(det).__name__}; expected a mapping (its entry)")
-        if "faults" in det:
-            fault_scores(det, at)
+        fault_scores(det, at)
         overlap_scores(det, at)
 
 
@@ -219,8 +218,7 @@ def scored_runs(records: list[dict], detector: str | None = None) -> list[dict[s
               and rec.get("reason_kind") in PRIMARY_FAILURES and det.get("status") == "ok"):
             r["status"], r["reason"] = "ok", ""  # the primary failed, not the flight
         faults = []
-        for f, typed in zip(det.get("faults") or [], fault_scores(det) if det.get("faults")
-                            else (), strict=True):
+        for f, typed in zip(det.get("faults") or [], fault_scores(det), strict=True):
             f = dict(f)  # as written, the first declaration cut to what is scored
             first = typed.first_declaration
             f["first_declaration"] = None if not first else {"mode": first["mode"],

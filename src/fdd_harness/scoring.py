@@ -415,29 +415,29 @@ class RunScore:
         return cls(**k)
 
 
-def _rows(run: Mapping[str, Any], key: str, where: str, optional: bool = False) -> list:
-    at = f"{where}: " if where else ""
-    rows = run.get(key) if optional else run[key]
-    if rows is None and optional:
+def _rows(run: Mapping[str, Any], key: str, cls: type, where: str) -> list:
+    """The records of ``cls`` under ``run[key]``, read back (none where the key is absent or
+    null); ``where`` and ``key[j]`` name a bad one."""
+    rows = run.get(key)
+    if rows is None:
         return []
     if not isinstance(rows, list):
-        raise ValueError(f"{at}{key}: {type(rows).__name__}; expected a list")
-    return rows
+        raise ValueError(f"{where}: {key}: {type(rows).__name__}; expected a list" if where
+                         else f"{key}: {type(rows).__name__}; expected a list")
+    sep = ", " if where else ""
+    return [cls.from_dict(r, f"{where}{sep}{key}[{j}]") for j, r in enumerate(rows)]
 
 
 def fault_scores(run: Mapping[str, Any], where: str = "") -> list[FaultScore]:
-    """A run's (or a run record's) faults, read back; ``where`` prefixes what a ValueError
-    says (``faults[j]`` follows it)."""
-    sep = ", " if where else ""
-    return [FaultScore.from_dict(f, f"{where}{sep}faults[{j}]")
-            for j, f in enumerate(_rows(run, "faults", where))]
+    """A run's (or a run record's, or a detector entry's) faults, read back: none where it
+    holds none (a detector that failed to start, a replay without the truth); ``where``
+    prefixes what a ValueError says (``faults[j]`` follows it)."""
+    return _rows(run, "faults", FaultScore, where)
 
 
 def overlap_scores(run: Mapping[str, Any], where: str = "") -> list[OverlapScore]:
     """A run's windows with both surfaces faulty, read back (none in an older record)."""
-    sep = ", " if where else ""
-    return [OverlapScore.from_dict(o, f"{where}{sep}overlaps[{j}]")
-            for j, o in enumerate(_rows(run, "overlaps", where, optional=True))]
+    return _rows(run, "overlaps", OverlapScore, where)
 
 
 @dataclass(frozen=True)

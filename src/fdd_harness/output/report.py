@@ -141,7 +141,7 @@ def run_plots(out_dir: str | Path, file: FigureFile = PNG) -> list[Path]:
     summary = json.loads((out_dir / "summary.json").read_text())
     if not isinstance(summary, dict):
         raise ValueError(f"summary.json: {type(summary).__name__}; expected a run's summary")
-    faults = fault_scores(summary, "summary.json") if "faults" in summary else []
+    faults = fault_scores(summary, "summary.json")
     fdd = (summary.get("config") or {}).get("fdd", {})
     plots = out_dir / "plots"
     written = [_surfaces(df, summary, faults, plots / "surfaces", file)]
@@ -321,6 +321,6 @@ def replay_plots(out_dir: str | Path, file: FigureFile = PNG) -> list[Path]:
     summary = {**summary, "scenario": f"replay of {Path(summary.get('log_file') or 'a log').name}",
                "seed": None}
     others = [c for c in df.columns if c.startswith("declared_mode_")]
-    faults = fault_scores(summary, "summary.json") if "faults" in summary else []
+    faults = fault_scores(summary, "summary.json")
     return [_detectors(df, summary, faults, others,
                        out_dir / "plots" / "detectors", file)]

@@ -152,7 +152,7 @@ def _parameters(summary: dict, records: list[dict], runs: list[dict], path: Path
     values = {rec["run"]: rec.get("values") for rec in records}  # as drawn, not as scored
     points = []
     for r in runs:
-        f0 = next(iter(fault_scores(r)), None) if r.get("faults") else None
+        f0 = next(iter(fault_scores(r)), None)
         varied = values.get(r["run"]) or {}
         points.append({**{k: varied.get(k, r.get(k)) for k in keys},
                        "false_alarm_count": r.get("false_alarm_count"),
